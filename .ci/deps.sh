@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs canopy's build and test dependencies from Debian's packages when
+# any is missing. Safe to run again; needs root (or sudo) only to install.
+set -euo pipefail
+pkgs=(build-essential cmake pkg-config libsundials-dev check libinih-dev gnuplot-nox)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "installing: ${missing[*]}" >&2
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,183 @@
+/*
+ * canopy: steady shape, stress resultants and wrinkle zones of an axisymmetric
+ * parachute canopy (Ofir, Givoli, Libai, "An axisymmetric parachute model with
+ * wrinkling").
+ *
+ * Usage in three steps:
+ *
+ *   canopy_scene *sc = canopy_scene_alloc();
+ *   canopy_scene_set(sc, "shape.type", "parabola");  ... or canopy_scene_load()
+ *   canopy_solver *s = canopy_solver_alloc(sc);       NULL: see canopy_scene_errmsg
+ *   canopy_result res;
+ *   int st = canopy_solve(s, 0.4, &res);              st < 0: see canopy_solver_errmsg
+ *   canopy_solver_free(s); canopy_scene_free(sc);
+ *
+ * Conventions: every function that can fail returns a canopy_status; negative
+ * values are failures. Each object keeps the text of its own last error. The
+ * library keeps no global state, never prints, exits or aborts; distinct
+ * objects may be used from distinct threads at the same time. All quantities
+ * are in the paper's nondimensional units; N_s and N_theta are per unit
+ * undeformed length; s is the undeformed arclength measured from the skirt C.
+ */
+#ifndef CANOPY_H
+#define CANOPY_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CANOPY_VERSION "0.1.0"
+
+/* Status codes. Zero is success; negative values are failures. */
+typedef enum {
+    CANOPY_SUCCESS = 0,
+    CANOPY_EINVAL = -1,       /* invalid input (key, value, argument) */
+    CANOPY_ENOMEM = -2,       /* out of memory */
+    CANOPY_EIO = -3,          /* file missing, unreadable or not writable */
+    CANOPY_ENOCONV = -4,      /* the nonlinear (shooting) solve did not converge */
+    CANOPY_EINTEGRATE = -5,   /* the meridian integration broke down */
+    CANOPY_EUNSUPPORTED = -6, /* valid input that this version cannot solve */
+    CANOPY_ESUNDIALS = -7     /* an unexpected SUNDIALS failure */
+} canopy_status;
+
+/* A static English description of a status code. */
+const char *canopy_strerror(int status);
+
+/* A short lower-case word for a status ("converged", "invalid", ...), for JSON. */
+const char *canopy_status_word(int status);
+
+/* ------------------------------------------------------------------------ */
+/* Scenes: the description of one problem (shape, cords, material, pressure, */
+/* load, solver settings), as in a scene file.                                */
+
+typedef struct canopy_scene canopy_scene;
+
+/* A scene with every default set and no shape or cord length; NULL if out of
+   memory. Free with canopy_scene_free. */
+canopy_scene *canopy_scene_alloc(void);
+
+/* Frees a scene; NULL is accepted. */
+void canopy_scene_free(canopy_scene *scene);
+
+/* A deep copy; NULL if out of memory. */
+canopy_scene *canopy_scene_clone(const canopy_scene *scene);
+
+/* Reads an INI scene file into the scene (keys given in the file replace the
+   current values). Paths inside the file are relative to the file.
+   Returns CANOPY_EIO (missing/unreadable file) or CANOPY_EINVAL (unknown
+   section or key, bad value) with a message naming file, line and key. */
+int canopy_scene_load(canopy_scene *scene, const char *path);
+
+/* Sets one key, "section.key", from its text value, as --set does. Relative
+   paths are taken relative to base_dir (NULL: the working directory).
+   Returns CANOPY_EINVAL with a message naming the key. */
+int canopy_scene_set(canopy_scene *scene, const char *key, const char *value, const char *base_dir);
+
+/* Checks the whole scene for consistency (required keys present, L larger
+   than the skirt radius, tables valid, ...) and loads referenced data files.
+   canopy_solver_alloc calls it. */
+int canopy_scene_validate(canopy_scene *scene);
+
+/* The message of the last failure on this scene ("" if none). */
+const char *canopy_scene_errmsg(const canopy_scene *scene);
+
+/* The load P of the scene's [load] section. */
+double canopy_scene_load_P(const canopy_scene *scene);
+
+/* ------------------------------------------------------------------------ */
+/* Solver                                                                    */
+
+typedef struct canopy_solver canopy_solver;
+
+/* Maximum number of wrinkle zones reported in a result. */
+#define CANOPY_MAX_ZONES 16
+
+/* The outcome of one solve at one load. Plain data: copy it freely. */
+typedef struct {
+    double load;                           /* P */
+    double pressure;                       /* p (p0 for non-uniform pressure) */
+    double lambda_theta0;                  /* hoop stretch at the skirt C */
+    double reaction;                       /* ring reaction R = 2 pi F_E sin(phibar_E) */
+    int nzones;                            /* number of wrinkle zones */
+    double zones[CANOPY_MAX_ZONES][2];     /* [s_begin, s_end] of each zone */
+    double wrinkle_fraction;               /* wrinkled undeformed length / meridian_length */
+    double max_Ns, max_Ntheta;             /* over the whole meridian */
+    double max_lambda_s, max_lambda_theta; /* over taut zones only */
+    double min_wrinkle_margin;             /* min over s of N_theta,taut - N_cr (< 0: wrinkled) */
+    double s_min_margin;                   /* where that minimum is attained */
+    double top_height;                     /* zbar(E) - zbar(C) */
+    double meridian_length;                /* S, undeformed */
+    double apex_stretch;                   /* apex scenes only, else 0 */
+    double apex_curvature;                 /* deformed curvature at the apex, else 0 */
+    int newton_iterations;                 /* nonlinear iterations (all continuation steps) */
+    long rhs_evaluations;                  /* ODE right-hand-side evaluations */
+    long ode_steps;                        /* CVODE steps */
+    long shots;                            /* meridian integrations */
+    double residual_norm;                  /* final max-norm of the shooting residuals */
+    double cpu_seconds;                    /* CPU time of this solve */
+} canopy_result;
+
+/* A solver for the given (validated) scene; the scene is copied, so it may be
+   freed or changed afterwards. NULL on failure: then canopy_scene_errmsg(scene)
+   says why. Free with canopy_solver_free. */
+canopy_solver *canopy_solver_alloc(canopy_scene *scene);
+
+/* Frees a solver; NULL is accepted. */
+void canopy_solver_free(canopy_solver *solver);
+
+/* The message of the last failure on this solver ("" if none). */
+const char *canopy_solver_errmsg(const canopy_solver *solver);
+
+/* Solves at load P. The previous converged solution of this solver, if any,
+   is the starting guess (incremental loading); a cold start that fails is
+   retried by continuation in P. On success fills *res and returns
+   CANOPY_SUCCESS. */
+int canopy_solve(canopy_solver *solver, double P, canopy_result *res);
+
+/* Forgets the previous solution, so that the next solve starts cold. */
+void canopy_solver_reset(canopy_solver *solver);
+
+/* Called after each load of a sweep: index, count, the load, its status and
+   result; return nonzero to stop the sweep. */
+typedef int (*canopy_progress_fn)(size_t i, size_t n, double P, int status,
+                                  const canopy_result *res, void *user);
+
+/* Incremental loading over n loads (in the given order), each solve starting
+   from its predecessor with a secant predictor. res[i] and status[i] (either
+   may be NULL) receive each load's outcome; a failed load does not stop the
+   sweep. Returns CANOPY_SUCCESS if every load converged, else the first
+   failure's status. */
+int canopy_sweep(canopy_solver *solver, const double *loads, size_t n, canopy_result *res,
+                 int *status, canopy_progress_fn progress, void *user);
+
+/* For a trial pressure p_trial at load P, solves lambda_theta(E) = 1 for
+   lambda_theta0 only and returns the ring reaction R(p_trial) (paper Fig. 3,
+   eqs. (25), (29)). */
+int canopy_reaction(canopy_solver *solver, double P, double p_trial, double *lambda_theta0,
+                    double *reaction);
+
+/* The meridian of the last converged solution, sampled at n >= 2 points
+   uniform in s plus every zone interface (so count >= n). All arrays are
+   owned by the profile; free it with canopy_profile_free. */
+typedef struct {
+    size_t count;
+    double *s, *z, *r; /* undeformed arclength, axial, radial */
+    double *zbar, *rbar, *phibar;
+    double *Ns, *Ntheta, *lambda_s, *lambda_theta;
+    int *wrinkled; /* 1 inside a wrinkle zone */
+} canopy_profile;
+
+/* NULL on failure (no solution yet, out of memory): see canopy_solver_errmsg. */
+canopy_profile *canopy_solver_profile(canopy_solver *solver, size_t n);
+
+/* Frees a profile; NULL is accepted. */
+void canopy_profile_free(canopy_profile *profile);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CANOPY_H */

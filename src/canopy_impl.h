@@ -1,0 +1,260 @@
+/*
+ * Private declarations shared by the library's source files: the scene
+ * record, the undeformed geometry, the material laws, the pressure
+ * distribution and the meridian integrator. Nothing here is exported.
+ */
+#ifndef CANOPY_IMPL_H
+#define CANOPY_IMPL_H
+
+#include "canopy.h"
+
+#include <stdarg.h>
+
+#define ERRMSG_LEN 512
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF_LIKE(a, b)
+#endif
+
+/* Writes a printf-style message into buf (of ERRMSG_LEN) and returns status. */
+int set_error(char *buf, int status, const char *fmt, ...) PRINTF_LIKE(3, 4);
+
+/* ---- scene ---------------------------------------------------------------- */
+
+enum shape_type { SHAPE_NONE = 0, SHAPE_PARABOLA, SHAPE_ELLIPSE, SHAPE_TABLE };
+enum material_model { MAT_HOOKE = 0, MAT_NEO_HOOKE };
+enum pressure_dist { PRES_UNIFORM = 0, PRES_TABLE };
+enum solve_method { METHOD_AUTO = 0, METHOD_SINGLE, METHOD_MULTIPLE, METHOD_MARCH };
+enum shoot_direction { SHOOT_SKIRT = 0, SHOOT_RING };
+
+/* A table of (x, y) rows read from a data file. */
+typedef struct {
+    size_t n;
+    double *x, *y;
+} table;
+
+/* Solver settings: [solver] section. 0 means "default" nowhere here: the
+   defaults are set by canopy_scene_alloc and listed in the README. */
+typedef struct {
+    double rtol;         /* relative tolerance of the ODE and Newton */
+    double atol;         /* absolute tolerance of the ODE (scaled states) */
+    int method;          /* enum solve_method */
+    int direction;       /* enum shoot_direction */
+    int nodes;           /* multiple shooting node count (0: automatic) */
+    int max_iterations;  /* Newton iterations per load step */
+    int max_events;      /* zone interfaces per shot before "chattering" */
+    long max_steps;      /* CVODE steps per shot */
+    double apex_eps_phi; /* apex patch threshold on phibar (Section 4.4) */
+    int march_steps;     /* M of the paper's marching scheme */
+    double march_delta1; /* delta_1 of (26) */
+    double march_delta2; /* delta_2 of Section 3.2 step 3(b) */
+} solver_settings;
+
+struct canopy_scene {
+    /* [shape] */
+    int shape_type;
+    double a, b, c;   /* parabola r = a z^2 + b z + c; ellipse uses c as semi-axis */
+    double R, z0;     /* ellipse r = R sqrt(1 - (z - z0)^2 / c^2) */
+    double height;    /* Z; NAN when not given */
+    char *shape_file; /* table file (absolute or relative to the cwd) */
+    table shape_table;
+    /* [cords] */
+    double L; /* NAN when not given */
+    /* [material] */
+    int model;
+    double Eh, nu, N_cr;
+    double Es_h, Etheta_h, nu_s, nu_theta; /* NAN unless given */
+    double C_h;
+    /* [pressure] */
+    int distribution;
+    char *pressure_file;
+    table pressure_table;
+    /* [load] */
+    double P;
+    /* [solver] */
+    solver_settings solver;
+    char errmsg[ERRMSG_LEN];
+};
+
+/* ---- undeformed geometry (geometry.c) --------------------------------------- */
+
+/* The undeformed meridian as a regular curve (z(t), r(t)), t in [t0, t1], with
+   t0 at the skirt C. Each shape picks t so that |x'(t)| stays bounded away from
+   0 and infinity (the ellipse uses its eccentric angle). */
+typedef struct {
+    int type;
+    double a, b, c, R, z0, Z;
+    double t0, t1;
+    /* cubic spline for tables: knots z, values r, second derivatives m */
+    size_t n;
+    double *kz, *kr, *km;
+    double S; /* total undeformed arclength */
+    /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes */
+    size_t ns;
+    double *ts, *dts;
+    double rE; /* r at the top E (0 for an apex) */
+} geometry;
+
+/* Builds the geometry from the scene (validated) and computes S. */
+int geometry_init(geometry *g, const canopy_scene *sc, char *err);
+void geometry_free(geometry *g);
+
+/* Position and first/second derivatives in t. Any pointer may be NULL. */
+void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
+                   double *ztt, double *rtt);
+
+/* Arclength from t0 to t. */
+double geometry_arclength(const geometry *g, double t);
+
+/* The parameter t at arclength s (Newton on geometry_arclength). */
+double geometry_t_of_s(const geometry *g, double s);
+
+/* The same from the interpolant built by geometry_init: fast, and exact to
+   about 1e-13 (t(S) = t1 exactly). */
+double geometry_t_at(const geometry *g, double s);
+
+/* ---- material laws (material.c) --------------------------------------------- */
+
+typedef struct {
+    int model;
+    double Es, Et, nus, nut; /* orthotropic Hookean moduli (isotropic: Es = Et) */
+    double Ch;
+    double Ncr;
+} material;
+
+void material_init(material *m, const canopy_scene *sc);
+
+/* Taut zone: lambda_s and N_theta from (N_s, lambda_theta), eqs. (14)-(15),
+   (37)-(38), (41)-(42), with partial derivatives d[0] = dls/dNs,
+   d[1] = dls/dlt, d[2] = dNt/dNs, d[3] = dNt/dlt. Returns 0, or -1 when no
+   stretch exists for these values. */
+int material_taut(const material *m, double Ns, double lt, double *ls, double *Nt, double d[4]);
+
+/* Wrinkle zone: lambda_s from N_s with N_theta = N_cr, eqs. (16), (39), (43);
+ *dls = dls/dNs. Returns 0 or -1. */
+int material_wrinkled(const material *m, double Ns, double *ls, double *dls);
+
+/* ---- pressure (pressure.c) -------------------------------------------------- */
+
+typedef struct {
+    int dist;
+    size_t n;
+    double *x, *f, *d; /* PCHIP knots, values, slopes */
+} pressure;
+
+int pressure_init(pressure *pr, const canopy_scene *sc, char *err);
+void pressure_free(pressure *pr);
+
+/* f(chi), chi = s / S in [0, 1]: the shape of p(s) = p0 f(s/S), eq. (44). */
+double pressure_shape(const pressure *pr, double chi);
+
+#endif /* CANOPY_IMPL_H */
+
+/* ---- meridian integrator (meridian.c) ---------------------------------------- */
+
+/* State of the meridian ODE (formulation.md section 1): rbar, zbar, phibar
+   and F = r N_s. The undeformed meridian is a known function of s
+   (geometry_t_at), so it is not integrated: r(S) = r_E holds exactly. */
+enum { Y_RB = 0, Y_ZB, Y_PHB, Y_F, NY };
+/* The sensitivities travel with the state: Phi = d(rb, phb, F)(s) /
+   d(rb, phb, F)(s_a), 3x3 row-major, and psi = d(rb, phb, F)(s) / d p0. */
+enum { Y_PHI = NY, Y_PSI = NY + 9, NYS = NY + 12 };
+
+enum zone { ZONE_TAUT = 0, ZONE_WRINKLED = 1 };
+
+/* Called at every requested output point and at every zone interface (twice:
+   with the old and then with the new zone). Return nonzero to stop. */
+typedef int (*sample_fn)(void *user, double s, const double *y, int zone);
+
+/* Pointwise quantities at a state (closure of formulation.md section 1). */
+typedef struct {
+    double z, r, Ns, Nt, ls, lt, margin; /* margin = N_theta,taut - N_cr */
+    int zone;
+} point_values;
+
+typedef struct meridian meridian;
+
+meridian *meridian_alloc(const geometry *g, const material *mat, const pressure *pr,
+                         const solver_settings *set, char *err);
+void meridian_free(meridian *m);
+
+/* Integrates from sa to sb starting at y0 (NY values) with
+   pressure magnitude p0, the zone taken from the state. yout receives the
+   NYS values at sb (sensitivities relative to sa); sb < sa integrates
+   downwards. Outputs at sout[0..nout) (ordered from sa to sb) go to fn. On failure returns a
+   negative status with a message in err naming s and the cause. */
+int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
+                     const double *sout, size_t nout, sample_fn fn, void *user, char *err);
+
+/* The zone a state belongs to and its pointwise values at arclength s. */
+int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);
+int meridian_zone_of(const meridian *m, double s, const double *y);
+
+/* Counters accumulated over all segments since the last reset. */
+void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots);
+void meridian_reset_stats(meridian *m);
+
+/* ---- nonlinear solves (newton.c) ---------------------------------------------- */
+
+/* A KINSOL instance for n unknowns with a dense (mu = ml = -1) or band
+   Jacobian supplied by the caller's callback. */
+typedef int (*system_fn)(void *user, const double *u, double *f, double *jac);
+
+typedef struct newton newton;
+
+newton *newton_alloc(int n, int mu, int ml, char *err);
+void newton_free(newton *nw);
+
+/* Solves f(u) = 0 from the guess in u (overwritten with the root). uscale are
+   typical magnitudes of the unknowns. fn fills f and, when jac is not NULL,
+   the Jacobian (dense: column-major n x n; band: see newton.c). Returns 0 or a
+   negative status with err set; *iters and *fnorm report the work. */
+int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale, double ftol,
+                 int max_iters, int *iters, double *fnorm, char *err);
+
+/* The Jacobian of the last successful evaluation if it was made at u (the
+   root just found, as a rule), else NULL. */
+const double *newton_last_jacobian(const newton *nw, const double *u);
+
+/* ---- solver (shoot.c) ---------------------------------------------------------- */
+
+struct canopy_solver {
+    canopy_scene *scene;
+    geometry geo;
+    material mat;
+    pressure pr;
+    solver_settings set;
+    meridian *mer;
+    newton *nw2, *nw1;
+    double r0; /* skirt radius */
+    /* the converged solution this solver holds (incremental loading) */
+    int have_solution;
+    double P, u[2];        /* load, (lambda_theta0, p0) */
+    double FE;             /* F at the ring, for ring-down shooting */
+    double dudP[2];        /* tangent at the solution */
+    int newton_iterations; /* accumulated over the current solve */
+    /* data of the system being solved */
+    double cur_P, cur_p;
+    double cache_dP[2];
+    char shot_err[ERRMSG_LEN];
+    char errmsg[ERRMSG_LEN];
+};
+
+/* The state at the skirt C for load P and hoop stretch lt0: (6), (17)-(21).
+   dy0 (may be NULL) receives d(rb, phb, F)/d lt0. Returns -1 if rb0 >= L. */
+int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0);
+
+/* Integrates the converged solution with outputs (from C to E, or from E to C
+   for ring-down shooting, when sout must be descending); yend (may be NULL)
+   receives the state at the far end. */
+int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
+                    double *yend);
+
+/* Fills the meridian-derived fields of res from the converged solution. */
+int solution_results(canopy_solver *S, canopy_result *res);

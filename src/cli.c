@@ -1,0 +1,871 @@
+/*
+ * canopy: the command-line tool. Reads a scene file, applies --set overrides
+ * and runs one of three commands: solve (one load), sweep (incremental
+ * loading over a range of loads) and reaction (the ring reaction R against a
+ * trial pressure, the paper's Fig. 3). This is the only file of the project
+ * that prints to the terminal or decides an exit status; the library only
+ * returns status codes and keeps the message of its last failure.
+ *
+ * Output files are written to FILE.tmp.XXXXXX in the same directory and
+ * renamed over FILE once complete, so a reader never sees half a file.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "canopy.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF_LIKE(a, b)
+#endif
+
+/* Exit statuses, as documented in --help. */
+enum {
+    EXIT_OK = 0,
+    EXIT_USAGE = 1,  /* bad command line */
+    EXIT_INPUT = 2,  /* invalid or unsupported scene, bad --set */
+    EXIT_SOLVE = 3,  /* no convergence, integration breakdown */
+    EXIT_OUTPUT = 4, /* an output could not be written */
+    EXIT_OTHER = 5   /* out of memory, anything unexpected */
+};
+
+/* Points of the meridian written by solve --profile. */
+#define PROFILE_POINTS 500
+
+/* ------------------------------------------------------------------------ */
+/* Help                                                                     */
+
+static const char usage_head[] =
+    "usage: canopy solve SCENE [--set SECTION.KEY=VALUE]... [--json] [--profile FILE] [--quiet]\n"
+    "       canopy sweep SCENE --loads FROM:TO:N [--log] [--out FILE] [--set ...] [--quiet]\n"
+    "       canopy reaction SCENE --pressures FROM:TO:N [--out FILE] [--set ...]\n"
+    "       canopy --help | --version\n"
+    "\n"
+    "Steady shape, stress resultants and wrinkle zones of an axisymmetric parachute\n"
+    "canopy described by the INI scene file SCENE (nondimensional units).\n";
+
+static const char usage_common[] =
+    "\n"
+    "options of every command:\n"
+    "  --set SECTION.KEY=VALUE  override one scene key after SCENE is read (repeatable;\n"
+    "                           relative paths are taken from the working directory)\n"
+    "  -h, --help               show this help and exit\n";
+
+static const char usage_solve[] =
+    "\n"
+    "solve SCENE: solves at the scene's load (load.P) and prints a summary.\n"
+    "  --json          print one JSON object instead (also on failure: status, message)\n"
+    "  --profile FILE  write the meridian (500 or more points) as columns:\n"
+    "                  # s z r zbar rbar phibar N_s N_theta lambda_s lambda_theta wrinkled\n"
+    "  --quiet         print no summary (errors and --json output are still printed)\n";
+
+static const char usage_sweep[] =
+    "\n"
+    "sweep SCENE: solves at N loads by incremental loading, one row per load:\n"
+    "  # P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s\n"
+    "    max_lambda_theta top_height zones s_B1 s_D1 s_B2 s_D2 ...\n"
+    "  (missing zone endpoints are nan; a failed load is a '# failed' comment line)\n"
+    "  --loads FROM:TO:N  N >= 1 loads from FROM to TO, both > 0, uniformly spaced\n"
+    "  --log              space the loads geometrically instead\n"
+    "  --out FILE         write the table to FILE instead of standard output\n"
+    "  --quiet            show no progress (shown only when standard error is a terminal)\n";
+
+static const char usage_reaction[] =
+    "\n"
+    "reaction SCENE: the ring reaction R(p_trial) at the scene's load (paper Fig. 3):\n"
+    "  # p_trial R lambda_theta0\n"
+    "  --pressures FROM:TO:N  N >= 1 trial pressures uniformly spaced from FROM to TO\n"
+    "  --out FILE             write the table to FILE instead of standard output\n";
+
+static const char usage_exit[] =
+    "\n"
+    "Output files are written to FILE.tmp.XXXXXX and renamed over FILE when complete.\n"
+    "\n"
+    "exit status:\n"
+    "  0  success\n"
+    "  1  usage error: unknown command or option, missing or malformed argument\n"
+    "  2  invalid input: scene file missing, unreadable or invalid, bad --set, or a\n"
+    "     scene this version does not support\n"
+    "  3  solve failure: no convergence, or the meridian integration broke down (sweep,\n"
+    "     reaction: at least one point failed; the other rows are still written)\n"
+    "  4  an output file or standard output could not be written\n"
+    "  5  anything else (out of memory, unexpected failure)\n";
+
+/* ------------------------------------------------------------------------ */
+/* Messages                                                                 */
+
+/* Prints one line "canopy: ..." on stderr; line breaks in the text (a
+   library message, a file name) become spaces so that it stays one line. */
+static void PRINTF_LIKE(1, 2) errorf(const char *fmt, ...)
+{
+    char buf[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    for (char *c = buf; *c; c++)
+        if (*c == '\n' || *c == '\r') *c = ' ';
+    fprintf(stderr, "canopy: %s\n", buf);
+}
+
+/* The exit status for a library status code. Unsupported scenes are input
+   this version rejects, so they share status 2 with invalid input. */
+static int exit_status(int status)
+{
+    switch (status) {
+    case CANOPY_SUCCESS:
+        return EXIT_OK;
+    case CANOPY_EINVAL:
+    case CANOPY_EIO:
+    case CANOPY_EUNSUPPORTED:
+        return EXIT_INPUT;
+    case CANOPY_ENOCONV:
+    case CANOPY_EINTEGRATE:
+    case CANOPY_ESUNDIALS:
+        return EXIT_SOLVE;
+    default:
+        return EXIT_OTHER;
+    }
+}
+
+/* A library message, or the generic text of the status when it is empty. */
+static const char *message_or(const char *msg, int status)
+{
+    return msg && *msg ? msg : canopy_strerror(status);
+}
+
+/* ------------------------------------------------------------------------ */
+/* Command line                                                             */
+
+enum {
+    OPT_SET = 1 << 0,
+    OPT_JSON = 1 << 1,
+    OPT_PROFILE = 1 << 2,
+    OPT_QUIET = 1 << 3,
+    OPT_LOADS = 1 << 4,
+    OPT_LOG = 1 << 5,
+    OPT_OUT = 1 << 6,
+    OPT_PRESSURES = 1 << 7
+};
+
+static const struct {
+    const char *name;
+    unsigned flag;
+    int has_arg;
+} option_table[] = {
+    {"--set", OPT_SET, 1},     {"--json", OPT_JSON, 0},           {"--profile", OPT_PROFILE, 1},
+    {"--quiet", OPT_QUIET, 0}, {"--loads", OPT_LOADS, 1},         {"--log", OPT_LOG, 0},
+    {"--out", OPT_OUT, 1},     {"--pressures", OPT_PRESSURES, 1},
+};
+
+/* The parsed command line of one command. Strings point into argv. */
+typedef struct {
+    const char *command;
+    const char *scene;
+    const char **sets; /* "section.key=value" */
+    size_t nsets;
+    int json, quiet, log;
+    const char *profile, *out, *loads, *pressures;
+} options;
+
+/* Stores one option; value is NULL for flags. */
+static void store_option(options *o, unsigned flag, const char *value)
+{
+    switch (flag) {
+    case OPT_SET:
+        o->sets[o->nsets++] = value;
+        break;
+    case OPT_JSON:
+        o->json = 1;
+        break;
+    case OPT_PROFILE:
+        o->profile = value;
+        break;
+    case OPT_QUIET:
+        o->quiet = 1;
+        break;
+    case OPT_LOADS:
+        o->loads = value;
+        break;
+    case OPT_LOG:
+        o->log = 1;
+        break;
+    case OPT_OUT:
+        o->out = value;
+        break;
+    case OPT_PRESSURES:
+        o->pressures = value;
+        break;
+    default:
+        break;
+    }
+}
+
+#define HELP_ASKED (-1)
+
+/* Parses argv[first..argc-1] for a command accepting the options in
+   `allowed`. Accepts "--opt VALUE" and "--opt=VALUE"; "--" ends the options.
+   Returns 0, HELP_ASKED, or EXIT_USAGE after printing why.
+   o->sets must have room for argc entries. */
+static int parse_options(options *o, int argc, char **argv, int first, unsigned allowed)
+{
+    int no_more_options = 0;
+    for (int i = first; i < argc; i++) {
+        const char *arg = argv[i];
+        if (no_more_options || arg[0] != '-' || strcmp(arg, "-") == 0) {
+            if (o->scene) {
+                errorf("unexpected argument '%s' (%s takes one SCENE)", arg, o->command);
+                return EXIT_USAGE;
+            }
+            o->scene = arg;
+            continue;
+        }
+        if (strcmp(arg, "--") == 0) {
+            no_more_options = 1;
+            continue;
+        }
+        if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0) return HELP_ASKED;
+        const char *eq = strchr(arg, '=');
+        size_t len = eq ? (size_t)(eq - arg) : strlen(arg);
+        size_t k = 0, n = sizeof option_table / sizeof option_table[0];
+        while (k < n && !(strlen(option_table[k].name) == len &&
+                          strncmp(option_table[k].name, arg, len) == 0))
+            k++;
+        if (k == n || !(option_table[k].flag & allowed)) {
+            errorf("unknown option '%.*s' for %s (see canopy %s --help)", (int)len, arg, o->command,
+                   o->command);
+            return EXIT_USAGE;
+        }
+        const char *value = NULL;
+        if (option_table[k].has_arg) {
+            if (eq) {
+                value = eq + 1;
+            } else if (i + 1 < argc) {
+                value = argv[++i];
+            } else {
+                errorf("option %s needs an argument", option_table[k].name);
+                return EXIT_USAGE;
+            }
+        } else if (eq) {
+            errorf("option %s takes no argument", option_table[k].name);
+            return EXIT_USAGE;
+        }
+        if (option_table[k].flag == OPT_SET && (!strchr(value, '=') || value[0] == '=')) {
+            errorf("--set '%s' must be SECTION.KEY=VALUE", value);
+            return EXIT_USAGE;
+        }
+        store_option(o, option_table[k].flag, value);
+    }
+    if (!o->scene) {
+        errorf("%s needs a SCENE file (see canopy %s --help)", o->command, o->command);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* Strict number parsing: the whole string, no leading blanks, finite. */
+static int parse_double(const char *text, double *x)
+{
+    char *end;
+    if (*text == '\0' || isspace((unsigned char)*text)) return -1;
+    errno = 0;
+    *x = strtod(text, &end);
+    return *end == '\0' && errno != ERANGE && isfinite(*x) ? 0 : -1;
+}
+
+static int parse_long(const char *text, long *x)
+{
+    char *end;
+    if (*text == '\0' || isspace((unsigned char)*text)) return -1;
+    errno = 0;
+    *x = strtol(text, &end, 10);
+    return *end == '\0' && errno != ERANGE ? 0 : -1;
+}
+
+/* Parses FROM:TO:N (option names the option in messages) into an allocated
+   array of N values, uniform or geometric. positive requires FROM, TO > 0.
+   Returns 0, EXIT_USAGE or EXIT_OTHER after printing why. */
+static int parse_range(const char *option, const char *text, int positive, int geometric,
+                       double **values, size_t *count)
+{
+    char buf[256];
+    double from, to;
+    long n;
+    char *c1, *c2;
+    if (strlen(text) >= sizeof buf || !(c1 = strchr(strcpy(buf, text), ':')) ||
+        !(c2 = strchr(c1 + 1, ':')) || strchr(c2 + 1, ':')) {
+        errorf("%s '%s' must be FROM:TO:N", option, text);
+        return EXIT_USAGE;
+    }
+    *c1 = *c2 = '\0';
+    if (parse_double(buf, &from) || parse_double(c1 + 1, &to)) {
+        errorf("%s '%s': FROM and TO must be finite numbers", option, text);
+        return EXIT_USAGE;
+    }
+    if (parse_long(c2 + 1, &n) || n < 1) {
+        errorf("%s '%s': N must be an integer >= 1", option, text);
+        return EXIT_USAGE;
+    }
+    if (positive && !(from > 0 && to > 0)) {
+        errorf("%s '%s': FROM and TO must be positive", option, text);
+        return EXIT_USAGE;
+    }
+    double *v = (size_t)n <= (size_t)-1 / sizeof *v ? malloc((size_t)n * sizeof *v) : NULL;
+    if (!v) {
+        errorf("%s '%s': out of memory for %ld points", option, text, n);
+        return EXIT_OTHER;
+    }
+    for (long i = 0; i < n; i++) {
+        double t = n > 1 ? (double)i / (double)(n - 1) : 0.0;
+        v[i] = geometric ? from * pow(to / from, t) : from + (to - from) * t;
+    }
+    if (n > 1) v[n - 1] = to; /* exact end point despite rounding */
+    *values = v;
+    *count = (size_t)n;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Output files                                                             */
+
+/* An output being written: standard output (path NULL) or a temporary file
+   that output_commit renames over path. */
+typedef struct {
+    const char *path;
+    char *tmp;
+    FILE *fp;
+} output;
+
+/* Opens path for writing through a temporary in the same directory, or
+   standard output when path is NULL. Returns 0 or an exit status. */
+static int output_open(output *out, const char *path)
+{
+    static const char suffix[] = ".tmp.XXXXXX";
+    out->path = path;
+    out->tmp = NULL;
+    out->fp = stdout;
+    if (!path) return 0;
+    out->tmp = malloc(strlen(path) + sizeof suffix);
+    if (!out->tmp) {
+        errorf("cannot write '%s': out of memory", path);
+        return EXIT_OTHER;
+    }
+    strcat(strcpy(out->tmp, path), suffix);
+    int fd = mkstemp(out->tmp);
+    if (fd < 0) {
+        errorf("cannot write '%s': %s", path, strerror(errno));
+        free(out->tmp);
+        out->tmp = NULL;
+        return EXIT_OUTPUT;
+    }
+    /* mkstemp creates mode 0600; give the file the usual 0666 & ~umask. */
+    mode_t mask = umask(0);
+    umask(mask);
+    if (fchmod(fd, 0666 & ~mask) != 0 || !(out->fp = fdopen(fd, "w"))) {
+        errorf("cannot write '%s': %s", path, strerror(errno));
+        close(fd);
+        remove(out->tmp);
+        free(out->tmp);
+        out->tmp = NULL;
+        return EXIT_OUTPUT;
+    }
+    return 0;
+}
+
+/* Returns 0, or EXIT_OUTPUT after printing why standard output failed. */
+static int flush_stdout(void)
+{
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        errorf("cannot write standard output: %s", strerror(errno));
+        return EXIT_OUTPUT;
+    }
+    return 0;
+}
+
+/* Finishes an output: flushes it to disk and renames it over its path.
+   Returns 0 or EXIT_OUTPUT after printing why (the temporary is removed). */
+static int output_commit(output *out)
+{
+    if (!out->tmp) return flush_stdout();
+    int failed = fflush(out->fp) != 0 || ferror(out->fp) || fsync(fileno(out->fp)) != 0;
+    int err = errno;
+    if (fclose(out->fp) != 0 && !failed) {
+        failed = 1;
+        err = errno;
+    }
+    if (!failed && rename(out->tmp, out->path) != 0) {
+        failed = 1;
+        err = errno;
+    }
+    if (failed) {
+        errorf("cannot write '%s': %s", out->path, strerror(err));
+        remove(out->tmp);
+    }
+    free(out->tmp);
+    out->tmp = NULL;
+    return failed ? EXIT_OUTPUT : 0;
+}
+
+/* Text in a data file comment: line breaks become spaces. */
+static void put_text(FILE *fp, const char *s)
+{
+    for (; *s; s++)
+        fputc(*s == '\n' || *s == '\r' ? ' ' : *s, fp);
+}
+
+/* A number in a data column: %.17g, with every NaN written as "nan". */
+static void put_number(FILE *fp, double x)
+{
+    if (isnan(x))
+        fputs("nan", fp);
+    else
+        fprintf(fp, "%.17g", x);
+}
+
+/* ------------------------------------------------------------------------ */
+/* JSON                                                                     */
+
+static void json_string(FILE *fp, const char *s)
+{
+    fputc('"', fp);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(fp, "\\%c", c);
+        else if (c == '\n')
+            fputs("\\n", fp);
+        else if (c == '\t')
+            fputs("\\t", fp);
+        else if (c < 0x20)
+            fprintf(fp, "\\u%04x", c);
+        else
+            fputc(c, fp);
+    }
+    fputc('"', fp);
+}
+
+static void json_number(FILE *fp, const char *key, double x)
+{
+    fprintf(fp, ",\n  \"%s\": ", key);
+    if (isfinite(x))
+        fprintf(fp, "%.17g", x);
+    else
+        fputs("null", fp);
+}
+
+static void json_result(FILE *fp, int status, const canopy_result *r)
+{
+    fputs("{\n  \"status\": ", fp);
+    json_string(fp, canopy_status_word(status));
+    json_number(fp, "load", r->load);
+    json_number(fp, "pressure", r->pressure);
+    json_number(fp, "lambda_theta0", r->lambda_theta0);
+    json_number(fp, "reaction", r->reaction);
+    fputs(",\n  \"wrinkle_zones\": [", fp);
+    for (int k = 0; k < r->nzones && k < CANOPY_MAX_ZONES; k++) {
+        fputs(k ? ", [" : "[", fp);
+        for (int j = 0; j < 2; j++) {
+            if (j) fputs(", ", fp);
+            if (isfinite(r->zones[k][j]))
+                fprintf(fp, "%.17g", r->zones[k][j]);
+            else
+                fputs("null", fp);
+        }
+        fputc(']', fp);
+    }
+    fputc(']', fp);
+    json_number(fp, "wrinkle_fraction", r->wrinkle_fraction);
+    json_number(fp, "max_Ns", r->max_Ns);
+    json_number(fp, "max_Ntheta", r->max_Ntheta);
+    json_number(fp, "max_lambda_s", r->max_lambda_s);
+    json_number(fp, "max_lambda_theta", r->max_lambda_theta);
+    json_number(fp, "top_height", r->top_height);
+    json_number(fp, "meridian_length", r->meridian_length);
+    fprintf(fp, ",\n  \"newton_iterations\": %d", r->newton_iterations);
+    fprintf(fp, ",\n  \"rhs_evaluations\": %ld", r->rhs_evaluations);
+    fprintf(fp, ",\n  \"ode_steps\": %ld", r->ode_steps);
+    fprintf(fp, ",\n  \"shots\": %ld", r->shots);
+    json_number(fp, "residual_norm", r->residual_norm);
+    json_number(fp, "cpu_seconds", r->cpu_seconds);
+    json_number(fp, "min_wrinkle_margin", r->min_wrinkle_margin);
+    if (r->apex_stretch != 0) {
+        json_number(fp, "apex_stretch", r->apex_stretch);
+        json_number(fp, "apex_curvature", r->apex_curvature);
+    }
+    fputs("\n}\n", fp);
+}
+
+/* Reports a library failure: one stderr line, and with --json the object
+   {"status", "message"} on stdout. Returns the exit status. */
+static int fail(const options *o, int status, const char *msg)
+{
+    msg = message_or(msg, status);
+    errorf("%s", msg);
+    if (o->json) {
+        fputs("{\n  \"status\": ", stdout);
+        json_string(stdout, canopy_status_word(status));
+        fputs(",\n  \"message\": ", stdout);
+        json_string(stdout, msg);
+        fputs("\n}\n", stdout);
+        fflush(stdout);
+    }
+    return exit_status(status);
+}
+
+/* ------------------------------------------------------------------------ */
+/* Scene and solver                                                         */
+
+/* Reads the scene, applies --set and builds the solver. Returns 0 or an exit
+   status after reporting why; on failure *scene may still need freeing. */
+static int setup(const options *o, canopy_scene **scene, canopy_solver **solver)
+{
+    *solver = NULL;
+    if (!(*scene = canopy_scene_alloc())) return fail(o, CANOPY_ENOMEM, NULL);
+    int st = canopy_scene_load(*scene, o->scene);
+    if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
+    for (size_t i = 0; i < o->nsets; i++) {
+        const char *eq = strchr(o->sets[i], '='); /* checked by parse_options */
+        char *key = malloc((size_t)(eq - o->sets[i]) + 1);
+        if (!key) return fail(o, CANOPY_ENOMEM, NULL);
+        memcpy(key, o->sets[i], (size_t)(eq - o->sets[i]));
+        key[eq - o->sets[i]] = '\0';
+        st = canopy_scene_set(*scene, key, eq + 1, NULL);
+        free(key);
+        if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
+    }
+    /* canopy_solver_alloc validates too, but returns no status; validating
+       first tells invalid input from other failures. */
+    st = canopy_scene_validate(*scene);
+    if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
+    if (!(*solver = canopy_solver_alloc(*scene)))
+        return fail(o, CANOPY_EINVAL, canopy_scene_errmsg(*scene));
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* solve                                                                    */
+
+static int write_profile(canopy_solver *solver, const char *path)
+{
+    canopy_profile *p = canopy_solver_profile(solver, PROFILE_POINTS);
+    if (!p) {
+        errorf("cannot sample the profile: %s",
+               message_or(canopy_solver_errmsg(solver), CANOPY_ENOMEM));
+        return EXIT_OTHER;
+    }
+    output out;
+    int rc = output_open(&out, path);
+    if (rc == 0) {
+        fputs("# s z r zbar rbar phibar N_s N_theta lambda_s lambda_theta wrinkled\n", out.fp);
+        for (size_t i = 0; i < p->count; i++) {
+            const double col[] = {p->s[i],        p->z[i],           p->r[i],  p->zbar[i],
+                                  p->rbar[i],     p->phibar[i],      p->Ns[i], p->Ntheta[i],
+                                  p->lambda_s[i], p->lambda_theta[i]};
+            for (size_t j = 0; j < sizeof col / sizeof col[0]; j++) {
+                put_number(out.fp, col[j]);
+                fputc(' ', out.fp);
+            }
+            fprintf(out.fp, "%d\n", p->wrinkled[i]);
+        }
+        rc = output_commit(&out);
+    }
+    canopy_profile_free(p);
+    return rc;
+}
+
+static void print_summary(const canopy_result *r)
+{
+    printf("load P              %.6g\n", r->load);
+    printf("pressure p          %.6g\n", r->pressure);
+    printf("lambda_theta0       %.6g\n", r->lambda_theta0);
+    printf("reaction R          %.6g\n", r->reaction);
+    printf("wrinkle zones       %d", r->nzones);
+    for (int k = 0; k < r->nzones && k < CANOPY_MAX_ZONES; k++)
+        printf("%s[%.6g, %.6g]", k ? " " : "  ", r->zones[k][0], r->zones[k][1]);
+    printf("\nwrinkle fraction    %.6g\n", r->wrinkle_fraction);
+    printf("max N_s, N_theta    %.6g, %.6g\n", r->max_Ns, r->max_Ntheta);
+    printf("max lambda_s, _th   %.6g, %.6g (taut zones)\n", r->max_lambda_s, r->max_lambda_theta);
+    printf("top height          %.6g\n", r->top_height);
+    printf("meridian length S   %.6g\n", r->meridian_length);
+    printf("min wrinkle margin  %.6g\n", r->min_wrinkle_margin);
+    if (r->apex_stretch != 0)
+        printf("apex stretch, curv. %.6g, %.6g\n", r->apex_stretch, r->apex_curvature);
+    printf("Newton iterations   %d (residual %.3g; %ld shots, %ld ODE steps, %ld rhs)\n",
+           r->newton_iterations, r->residual_norm, r->shots, r->ode_steps, r->rhs_evaluations);
+    printf("cpu time            %.3g s\n", r->cpu_seconds);
+}
+
+static int run_solve(const options *o)
+{
+    canopy_scene *scene = NULL;
+    canopy_solver *solver = NULL;
+    canopy_result res;
+    int rc = setup(o, &scene, &solver);
+    if (rc == 0) {
+        int st = canopy_solve(solver, canopy_scene_load_P(scene), &res);
+        if (st < 0) rc = fail(o, st, canopy_solver_errmsg(solver));
+    }
+    if (rc == 0 && o->profile) rc = write_profile(solver, o->profile);
+    if (rc == 0) {
+        if (o->json)
+            json_result(stdout, CANOPY_SUCCESS, &res);
+        else if (!o->quiet)
+            print_summary(&res);
+        rc = flush_stdout();
+    }
+    canopy_solver_free(solver);
+    canopy_scene_free(scene);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* sweep                                                                    */
+
+/* State of the sweep progress callback. */
+typedef struct {
+    canopy_solver *solver;
+    char **messages; /* the solver's message after each failed load */
+    int show;        /* draw progress on stderr */
+} sweep_ctx;
+
+static char *copy_string(const char *s)
+{
+    char *c = malloc(strlen(s) + 1);
+    return c ? strcpy(c, s) : NULL;
+}
+
+static int sweep_progress(size_t i, size_t n, double P, int status, const canopy_result *res,
+                          void *user)
+{
+    sweep_ctx *ctx = user;
+    (void)res;
+    /* Only now is the failure's message the solver's last one. */
+    if (status < 0) ctx->messages[i] = copy_string(canopy_solver_errmsg(ctx->solver));
+    if (ctx->show) fprintf(stderr, "\rsweep %zu/%zu  P=%-14.6g", i + 1, n, P);
+    return 0;
+}
+
+/* status[] holds NOT_RUN for loads the sweep never reached. */
+#define NOT_RUN 1
+
+static void write_sweep(FILE *fp, const double *loads, size_t n, const canopy_result *res,
+                        const int *status, char *const *messages, int sweep_status)
+{
+    int maxz = 0;
+    for (size_t i = 0; i < n; i++)
+        if (status[i] == CANOPY_SUCCESS && res[i].nzones > maxz) maxz = res[i].nzones;
+    if (maxz > CANOPY_MAX_ZONES) maxz = CANOPY_MAX_ZONES;
+    fputs("# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s "
+          "max_lambda_theta top_height zones",
+          fp);
+    for (int k = 1; k <= maxz; k++)
+        fprintf(fp, " s_B%d s_D%d", k, k);
+    fputc('\n', fp);
+    for (size_t i = 0; i < n; i++) {
+        if (status[i] != CANOPY_SUCCESS) {
+            int st = status[i] == NOT_RUN ? sweep_status : status[i];
+            fprintf(fp, "# failed P=%.17g : ", loads[i]);
+            put_text(fp, message_or(messages[i], st));
+            fputc('\n', fp);
+            continue;
+        }
+        const canopy_result *r = &res[i];
+        const double col[] = {r->load,      r->pressure,   r->lambda_theta0, r->wrinkle_fraction,
+                              r->max_Ns,    r->max_Ntheta, r->max_lambda_s,  r->max_lambda_theta,
+                              r->top_height};
+        for (size_t j = 0; j < sizeof col / sizeof col[0]; j++) {
+            put_number(fp, col[j]);
+            fputc(' ', fp);
+        }
+        fprintf(fp, "%d", r->nzones);
+        for (int k = 0; k < maxz; k++)
+            for (int j = 0; j < 2; j++) {
+                fputc(' ', fp);
+                if (k < r->nzones)
+                    put_number(fp, r->zones[k][j]);
+                else
+                    fputs("nan", fp);
+            }
+        fputc('\n', fp);
+    }
+}
+
+static int run_sweep(const options *o)
+{
+    canopy_scene *scene = NULL;
+    canopy_solver *solver = NULL;
+    double *loads = NULL;
+    canopy_result *res = NULL;
+    int *status = NULL;
+    sweep_ctx ctx = {NULL, NULL, 0};
+    size_t n = 0;
+    if (!o->loads) {
+        errorf("sweep needs --loads FROM:TO:N (see canopy sweep --help)");
+        return EXIT_USAGE;
+    }
+    int rc = parse_range("--loads", o->loads, 1, o->log, &loads, &n);
+    if (rc == 0) rc = setup(o, &scene, &solver);
+    if (rc == 0) {
+        res = calloc(n, sizeof *res);
+        status = malloc(n * sizeof *status);
+        ctx.messages = calloc(n, sizeof *ctx.messages);
+        if (!res || !status || !ctx.messages) rc = fail(o, CANOPY_ENOMEM, NULL);
+    }
+    if (rc == 0) {
+        for (size_t i = 0; i < n; i++)
+            status[i] = NOT_RUN;
+        ctx.solver = solver;
+        ctx.show = !o->quiet && isatty(2);
+        int st = canopy_sweep(solver, loads, n, res, status, sweep_progress, &ctx);
+        if (ctx.show) fputc('\n', stderr);
+        int first_failure = CANOPY_SUCCESS;
+        for (size_t i = 0; i < n; i++) {
+            if (status[i] == CANOPY_SUCCESS) continue;
+            int sti = status[i] == NOT_RUN ? st : status[i];
+            if (first_failure == CANOPY_SUCCESS) first_failure = sti;
+            errorf("load P=%.17g failed: %s", loads[i], message_or(ctx.messages[i], sti));
+        }
+        if (first_failure == CANOPY_SUCCESS) first_failure = st;
+        output out;
+        rc = output_open(&out, o->out);
+        if (rc == 0) {
+            write_sweep(out.fp, loads, n, res, status, ctx.messages, st);
+            rc = output_commit(&out);
+        }
+        if (rc == 0) rc = exit_status(first_failure);
+    }
+    for (size_t i = 0; ctx.messages && i < n; i++)
+        free(ctx.messages[i]);
+    free(ctx.messages);
+    free(status);
+    free(res);
+    free(loads);
+    canopy_solver_free(solver);
+    canopy_scene_free(scene);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* reaction                                                                 */
+
+static int run_reaction(const options *o)
+{
+    canopy_scene *scene = NULL;
+    canopy_solver *solver = NULL;
+    double *trial = NULL;
+    size_t n = 0;
+    if (!o->pressures) {
+        errorf("reaction needs --pressures FROM:TO:N (see canopy reaction --help)");
+        return EXIT_USAGE;
+    }
+    int rc = parse_range("--pressures", o->pressures, 0, 0, &trial, &n);
+    if (rc == 0) rc = setup(o, &scene, &solver);
+    output out;
+    if (rc == 0) rc = output_open(&out, o->out);
+    if (rc == 0) {
+        double P = canopy_scene_load_P(scene);
+        int first_failure = CANOPY_SUCCESS;
+        fputs("# p_trial R lambda_theta0\n", out.fp);
+        for (size_t i = 0; i < n; i++) {
+            double lt0, R;
+            int st = canopy_reaction(solver, P, trial[i], &lt0, &R);
+            if (st < 0) {
+                const char *msg = message_or(canopy_solver_errmsg(solver), st);
+                fprintf(out.fp, "# failed p_trial=%.17g : ", trial[i]);
+                put_text(out.fp, msg);
+                fputc('\n', out.fp);
+                errorf("p_trial=%.17g failed: %s", trial[i], msg);
+                if (first_failure == CANOPY_SUCCESS) first_failure = st;
+                continue;
+            }
+            put_number(out.fp, trial[i]);
+            fputc(' ', out.fp);
+            put_number(out.fp, R);
+            fputc(' ', out.fp);
+            put_number(out.fp, lt0);
+            fputc('\n', out.fp);
+        }
+        rc = output_commit(&out);
+        if (rc == 0) rc = exit_status(first_failure);
+    }
+    free(trial);
+    canopy_solver_free(solver);
+    canopy_scene_free(scene);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+
+static const struct {
+    const char *name;
+    unsigned options;
+    int (*run)(const options *o);
+    const char *help;
+} command_table[] = {
+    {"solve", OPT_SET | OPT_JSON | OPT_PROFILE | OPT_QUIET, run_solve, usage_solve},
+    {"sweep", OPT_SET | OPT_LOADS | OPT_LOG | OPT_OUT | OPT_QUIET, run_sweep, usage_sweep},
+    {"reaction", OPT_SET | OPT_PRESSURES | OPT_OUT, run_reaction, usage_reaction},
+};
+
+static void print_help(const char *command_help)
+{
+    fputs(usage_head, stdout);
+    if (command_help) {
+        fputs(command_help, stdout);
+    } else {
+        for (size_t k = 0; k < sizeof command_table / sizeof command_table[0]; k++)
+            fputs(command_table[k].help, stdout);
+    }
+    fputs(usage_common, stdout);
+    fputs(usage_exit, stdout);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        errorf("missing command (see canopy --help)");
+        return EXIT_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "-h") == 0 || strcmp(cmd, "--help") == 0) {
+        print_help(NULL);
+        return flush_stdout();
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        puts("canopy " CANOPY_VERSION);
+        return flush_stdout();
+    }
+    size_t k = 0, ncommands = sizeof command_table / sizeof command_table[0];
+    while (k < ncommands && strcmp(command_table[k].name, cmd) != 0)
+        k++;
+    if (k == ncommands) {
+        errorf("unknown %s '%s' (see canopy --help)", cmd[0] == '-' ? "option" : "command", cmd);
+        return EXIT_USAGE;
+    }
+    options o = {0};
+    o.command = command_table[k].name;
+    o.sets = malloc((size_t)argc * sizeof *o.sets);
+    if (!o.sets) {
+        errorf("out of memory");
+        return EXIT_OTHER;
+    }
+    int rc = parse_options(&o, argc, argv, 2, command_table[k].options);
+    if (rc == HELP_ASKED) {
+        print_help(command_table[k].help);
+        rc = flush_stdout();
+    } else if (rc == 0) {
+        rc = command_table[k].run(&o);
+    }
+    free(o.sets);
+    return rc;
+}

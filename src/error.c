@@ -1,0 +1,64 @@
+/*
+ * Status codes and per-object error messages. No global state: each scene
+ * and solver owns its message buffer.
+ */
+#include "canopy_impl.h"
+
+#include <stdio.h>
+
+int set_error(char *buf, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, ERRMSG_LEN, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+const char *canopy_strerror(int status)
+{
+    switch (status) {
+    case CANOPY_SUCCESS:
+        return "success";
+    case CANOPY_EINVAL:
+        return "invalid input";
+    case CANOPY_ENOMEM:
+        return "out of memory";
+    case CANOPY_EIO:
+        return "input/output error";
+    case CANOPY_ENOCONV:
+        return "the shooting equations did not converge";
+    case CANOPY_EINTEGRATE:
+        return "the meridian integration broke down";
+    case CANOPY_EUNSUPPORTED:
+        return "not supported";
+    case CANOPY_ESUNDIALS:
+        return "unexpected SUNDIALS failure";
+    default:
+        return "unknown status";
+    }
+}
+
+const char *canopy_status_word(int status)
+{
+    switch (status) {
+    case CANOPY_SUCCESS:
+        return "converged";
+    case CANOPY_EINVAL:
+        return "invalid";
+    case CANOPY_ENOMEM:
+        return "nomem";
+    case CANOPY_EIO:
+        return "io";
+    case CANOPY_ENOCONV:
+        return "noconv";
+    case CANOPY_EINTEGRATE:
+        return "integration";
+    case CANOPY_EUNSUPPORTED:
+        return "unsupported";
+    case CANOPY_ESUNDIALS:
+        return "sundials";
+    default:
+        return "unknown";
+    }
+}

@@ -1,0 +1,289 @@
+/*
+ * The undeformed meridian r(z) of the paper's Section 2.1 as a regular curve
+ * (z(t), r(t)): the parabola (55) with t = z, the ellipse (56) with its
+ * eccentric angle t (so that its vertical tangent at an apex is harmless), and
+ * a tabulated meridian interpolated by a not-a-knot cubic spline (C^2, so that
+ * the curvature is continuous). The arclength s(t) is computed by composite
+ * Gauss-Legendre quadrature to round-off; s(t) is inverted by Newton.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Panels of the composite quadrature for analytic shapes; for tables every
+   spline interval is split into TABLE_SPLIT panels. */
+#define NPANELS 64
+#define TABLE_SPLIT 2
+/* Nodes of the Hermite interpolant of t(s). */
+#define T_NODES 4096
+
+/* 10-point Gauss-Legendre nodes and weights on [-1, 1]. */
+static const double gl_x[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
+                               0.8650633666889845, 0.9739065285171717};
+static const double gl_w[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
+                               0.1494513491505806, 0.0666713443086881};
+
+/* Index of the spline interval containing z (clamped). */
+static size_t spline_interval(const geometry *g, double z)
+{
+    size_t lo = 0, hi = g->n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (z < g->kz[mid])
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return lo;
+}
+
+static void spline_eval(const geometry *g, double z, double *r, double *rz, double *rzz)
+{
+    size_t i = spline_interval(g, z);
+    double h = g->kz[i + 1] - g->kz[i];
+    double A = (g->kz[i + 1] - z) / h, B = (z - g->kz[i]) / h;
+    double m0 = g->km[i], m1 = g->km[i + 1];
+    if (r)
+        *r = A * g->kr[i] + B * g->kr[i + 1] +
+             ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
+    if (rz)
+        *rz = (g->kr[i + 1] - g->kr[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
+              (3.0 * B * B - 1.0) * h * m1 / 6.0;
+    if (rzz) *rzz = A * m0 + B * m1;
+}
+
+void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
+                   double *ztt, double *rtt)
+{
+    double zv, rv, ztv, rtv, zttv, rttv;
+    switch (g->type) {
+    case SHAPE_PARABOLA:
+        zv = t;
+        rv = (g->a * t + g->b) * t + g->c;
+        ztv = 1.0;
+        rtv = 2.0 * g->a * t + g->b;
+        zttv = 0.0;
+        rttv = 2.0 * g->a;
+        break;
+    case SHAPE_ELLIPSE:
+        zv = g->z0 + g->c * sin(t);
+        rv = g->R * cos(t);
+        ztv = g->c * cos(t);
+        rtv = -g->R * sin(t);
+        zttv = -g->c * sin(t);
+        rttv = -g->R * cos(t);
+        break;
+    default: /* SHAPE_TABLE */
+        zv = t;
+        spline_eval(g, t, &rv, &rtv, &rttv);
+        ztv = 1.0;
+        zttv = 0.0;
+        break;
+    }
+    if (z) *z = zv;
+    if (r) *r = rv;
+    if (zt) *zt = ztv;
+    if (rt) *rt = rtv;
+    if (ztt) *ztt = zttv;
+    if (rtt) *rtt = rttv;
+}
+
+static double speed(const geometry *g, double t)
+{
+    double zt, rt;
+    geometry_eval(g, t, NULL, NULL, &zt, &rt, NULL, NULL);
+    return hypot(zt, rt);
+}
+
+static double gauss(const geometry *g, double a, double b)
+{
+    double m = 0.5 * (a + b), h = 0.5 * (b - a), sum = 0.0;
+    for (int k = 0; k < 5; k++)
+        sum += gl_w[k] * (speed(g, m - h * gl_x[k]) + speed(g, m + h * gl_x[k]));
+    return sum * h;
+}
+
+/* Panel boundaries: uniform in t for analytic shapes, spline knots split for
+   tables, so that the integrand is smooth on every panel. */
+static size_t npanels(const geometry *g)
+{
+    return g->type == SHAPE_TABLE ? (g->n - 1) * TABLE_SPLIT : NPANELS;
+}
+
+static double panel_start(const geometry *g, size_t k)
+{
+    if (g->type == SHAPE_TABLE) {
+        size_t i = k / TABLE_SPLIT, j = k % TABLE_SPLIT;
+        if (i >= g->n - 1) return g->t1;
+        return g->kz[i] + (g->kz[i + 1] - g->kz[i]) * (double)j / TABLE_SPLIT;
+    }
+    return k >= NPANELS ? g->t1 : g->t0 + (g->t1 - g->t0) * (double)k / NPANELS;
+}
+
+double geometry_arclength(const geometry *g, double t)
+{
+    double s = 0.0;
+    size_t np = npanels(g);
+    for (size_t k = 0; k < np; k++) {
+        double a = panel_start(g, k), b = panel_start(g, k + 1);
+        if (t >= b) {
+            s += gauss(g, a, b);
+        } else {
+            if (t > a) s += gauss(g, a, t);
+            break;
+        }
+    }
+    return s;
+}
+
+double geometry_t_of_s(const geometry *g, double s)
+{
+    if (s <= 0.0) return g->t0;
+    if (s >= g->S) return g->t1;
+    double t = g->t0 + (g->t1 - g->t0) * s / g->S;
+    for (int it = 0; it < 50; it++) {
+        double dt = (geometry_arclength(g, t) - s) / speed(g, t);
+        t -= dt;
+        if (t < g->t0) t = g->t0;
+        if (t > g->t1) t = g->t1;
+        if (fabs(dt) < 1e-15 * (1.0 + fabs(t))) break;
+    }
+    return t;
+}
+
+/* Not-a-knot cubic spline: second derivatives km from knots (kz, kr), n >= 4.
+   The not-a-knot conditions eliminate km[0] and km[n-1] from the first and
+   last interior equations; the rest is a tridiagonal solve. */
+static int spline_build(geometry *g)
+{
+    size_t n = g->n, m = n - 2;
+    double *h = malloc((n - 1) * sizeof *h);
+    double *lo = malloc(m * sizeof *lo), *di = malloc(m * sizeof *di);
+    double *up = malloc(m * sizeof *up), *rhs = malloc(m * sizeof *rhs);
+    if (!h || !lo || !di || !up || !rhs) {
+        free(h), free(lo), free(di), free(up), free(rhs);
+        return CANOPY_ENOMEM;
+    }
+    for (size_t i = 0; i + 1 < n; i++)
+        h[i] = g->kz[i + 1] - g->kz[i];
+    for (size_t k = 0; k < m; k++) {
+        size_t i = k + 1;
+        lo[k] = h[i - 1];
+        di[k] = 2.0 * (h[i - 1] + h[i]);
+        up[k] = h[i];
+        rhs[k] = 6.0 * ((g->kr[i + 1] - g->kr[i]) / h[i] - (g->kr[i] - g->kr[i - 1]) / h[i - 1]);
+    }
+    /* km[0] = (1 + h0/h1) km[1] - (h0/h1) km[2], and mirrored at the end */
+    double q0 = h[0] / h[1], q1 = h[n - 2] / h[n - 3];
+    di[0] += h[0] * (1.0 + q0);
+    up[0] -= h[0] * q0;
+    di[m - 1] += h[n - 2] * (1.0 + q1);
+    lo[m - 1] -= h[n - 2] * q1;
+    for (size_t k = 1; k < m; k++) { /* Thomas algorithm */
+        double w = lo[k] / di[k - 1];
+        di[k] -= w * up[k - 1];
+        rhs[k] -= w * rhs[k - 1];
+    }
+    g->km[m] = rhs[m - 1] / di[m - 1];
+    for (size_t k = m - 1; k-- > 0;)
+        g->km[k + 1] = (rhs[k] - up[k] * g->km[k + 2]) / di[k];
+    g->km[0] = (1.0 + q0) * g->km[1] - q0 * g->km[2];
+    g->km[n - 1] = (1.0 + q1) * g->km[n - 2] - q1 * g->km[n - 3];
+    free(h), free(lo), free(di), free(up), free(rhs);
+    return CANOPY_SUCCESS;
+}
+
+/* Tabulates t(s) and dt/ds = 1/|x'(t)| at uniform s: marching node to node,
+   each t found by Newton on the local arclength integral. */
+static int build_t_of_s(geometry *g)
+{
+    g->ns = T_NODES;
+    g->ts = malloc(g->ns * sizeof(double));
+    g->dts = malloc(g->ns * sizeof(double));
+    if (!g->ts || !g->dts) return CANOPY_ENOMEM;
+    double h = g->S / (double)(g->ns - 1), t = g->t0;
+    g->ts[0] = t;
+    for (size_t i = 1; i + 1 < g->ns; i++) {
+        double ta = g->ts[i - 1];
+        t = ta + h / speed(g, ta);
+        for (int it = 0; it < 30; it++) {
+            double dt = (gauss(g, ta, t) - h) / speed(g, t);
+            t -= dt;
+            if (fabs(dt) < 1e-16 * (1.0 + fabs(t))) break;
+        }
+        g->ts[i] = t;
+    }
+    g->ts[g->ns - 1] = g->t1;
+    for (size_t i = 0; i < g->ns; i++)
+        g->dts[i] = 1.0 / speed(g, g->ts[i]);
+    return CANOPY_SUCCESS;
+}
+
+double geometry_t_at(const geometry *g, double s)
+{
+    double h = g->S / (double)(g->ns - 1), x = s / h;
+    if (x <= 0.0) return g->t0;
+    if (x >= (double)(g->ns - 1)) return g->t1;
+    size_t i = (size_t)x;
+    if (i >= g->ns - 1) i = g->ns - 2;
+    double u = x - (double)i, u2 = u * u, u3 = u2 * u;
+    return (2 * u3 - 3 * u2 + 1) * g->ts[i] + (u3 - 2 * u2 + u) * h * g->dts[i] +
+           (-2 * u3 + 3 * u2) * g->ts[i + 1] + (u3 - u2) * h * g->dts[i + 1];
+}
+
+int geometry_init(geometry *g, const canopy_scene *sc, char *err)
+{
+    memset(g, 0, sizeof *g);
+    g->type = sc->shape_type;
+    g->a = sc->a, g->b = sc->b, g->c = sc->c, g->R = sc->R, g->z0 = sc->z0, g->Z = sc->height;
+    switch (g->type) {
+    case SHAPE_PARABOLA:
+        g->t0 = 0.0, g->t1 = g->Z;
+        break;
+    case SHAPE_ELLIPSE: {
+        double top = (g->Z - g->z0) / g->c;
+        g->t0 = asin(fmax(-1.0, -g->z0 / g->c));
+        /* a top within round-off of the pole is the apex itself */
+        g->t1 = top >= 1.0 - 1e-14 ? M_PI / 2.0 : asin(top);
+        break;
+    }
+    case SHAPE_TABLE: {
+        const table *tb = &sc->shape_table;
+        g->n = tb->n;
+        g->kz = malloc(g->n * sizeof(double));
+        g->kr = malloc(g->n * sizeof(double));
+        g->km = malloc(g->n * sizeof(double));
+        if (!g->kz || !g->kr || !g->km) {
+            geometry_free(g);
+            return set_error(err, CANOPY_ENOMEM, "out of memory for the shape table");
+        }
+        memcpy(g->kz, tb->x, g->n * sizeof(double));
+        memcpy(g->kr, tb->y, g->n * sizeof(double));
+        if (spline_build(g) != CANOPY_SUCCESS) {
+            geometry_free(g);
+            return set_error(err, CANOPY_ENOMEM, "out of memory for the shape spline");
+        }
+        g->t0 = g->kz[0], g->t1 = g->kz[g->n - 1];
+        break;
+    }
+    default:
+        return set_error(err, CANOPY_EINVAL, "[shape] type is missing");
+    }
+    double rE;
+    geometry_eval(g, g->t1, NULL, &rE, NULL, NULL, NULL, NULL);
+    g->rE = fabs(rE) < 1e-13 ? 0.0 : rE;
+    g->S = geometry_arclength(g, g->t1);
+    if (build_t_of_s(g) != CANOPY_SUCCESS) {
+        geometry_free(g);
+        return set_error(err, CANOPY_ENOMEM, "out of memory for the meridian table");
+    }
+    return CANOPY_SUCCESS;
+}
+
+void geometry_free(geometry *g)
+{
+    free(g->kz), free(g->kr), free(g->km), free(g->ts), free(g->dts);
+    g->kz = g->kr = g->km = g->ts = g->dts = NULL;
+}

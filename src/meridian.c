@@ -1,0 +1,312 @@
+/*
+ * The meridian ODE in undeformed arclength s (formulation.md section 1):
+ *
+ *   d rb /ds = -lambda_s cos(phb)                          (2), (11)
+ *   d zb /ds =  lambda_s sin(phb)
+ *   d phb/ds = (N_theta sin(phb) - p(s) lambda_s rb) / F   (7), (8), (1)
+ *   d F  /ds = -N_theta cos(phb)                           d(r N_s)/ds, from (4)-(5)
+ *
+ * with r = r(t(s)) from the tabulated undeformed meridian, N_s = F / r,
+ * lambda_theta = rb / r (3) and the material closure of
+ * material.c: taut where N_theta,taut - N_cr >= 0, wrinkled (N_theta = N_cr)
+ * elsewhere (formulation.md section 2). The form never divides by P - I, so it
+ * stays regular at the ring, where the converged solution has P - I = 0.
+ *
+ * CVODE integrates each segment adaptively (Adams, fixed-point iteration:
+ * the problem is not stiff at the tolerances that resolve it). Zone
+ * interfaces are CVODE roots of N_theta,taut - N_cr; at each one the zone
+ * flips and CVODE restarts cleanly from the interface. The right-hand side
+ * is continuous across an interface, so the sensitivities carried along
+ * (the variational equations for d/d(rb, phb, F)(s_a) and d/dp0) need no
+ * jump there. Crossing the axis (rb = 0), a slack meridian (F = 0) and a
+ * vanishing stretch are roots too: they end the shot with a diagnosis.
+ */
+#include "canopy_impl.h"
+#include "sundials_compat.h"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, NROOTS };
+
+struct meridian {
+    const geometry *geo;
+    const material *mat;
+    const pressure *pr;
+    const solver_settings *set;
+    SUNContext ctx;
+    void *cvode;
+    N_Vector y, ytmp;
+    SUNNonlinearSolver nls;
+    double p0;
+    int zone;
+    long nrhs, nsteps, nshots;
+};
+
+int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv)
+{
+    double d[4], ls_t, Nt_t;
+    geometry_eval(m->geo, geometry_t_at(m->geo, s), &pv->z, &pv->r, NULL, NULL, NULL, NULL);
+    pv->Ns = y[Y_F] / pv->r;
+    pv->lt = y[Y_RB] / pv->r;
+    if (material_taut(m->mat, pv->Ns, pv->lt, &ls_t, &Nt_t, d) != 0) return -1;
+    pv->margin = Nt_t - m->mat->Ncr;
+    pv->zone = zone;
+    if (zone == ZONE_TAUT) {
+        pv->ls = ls_t;
+        pv->Nt = Nt_t;
+        return 0;
+    }
+    double dls;
+    pv->Nt = m->mat->Ncr;
+    return material_wrinkled(m->mat, pv->Ns, &pv->ls, &dls);
+}
+
+int meridian_zone_of(const meridian *m, double s, const double *y)
+{
+    point_values pv;
+    if (meridian_point(m, s, y, ZONE_TAUT, &pv) != 0) return ZONE_TAUT;
+    return pv.margin >= 0.0 ? ZONE_TAUT : ZONE_WRINKLED;
+}
+
+static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
+{
+    meridian *m = user;
+    const double *y = N_VGetArrayPointer(yv);
+    double *f = N_VGetArrayPointer(ydot);
+    double r;
+    geometry_eval(m->geo, geometry_t_at(m->geo, s), NULL, &r, NULL, NULL, NULL, NULL);
+    double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F];
+    if (!(r > 0.0) || !(F > 0.0)) return 1; /* recoverable: CVODE cuts the step */
+    double Ns = F / r, lt = rb / r, ls, Nt, d[4];
+    if (m->zone == ZONE_TAUT) {
+        if (material_taut(m->mat, Ns, lt, &ls, &Nt, d) != 0) return 1;
+    } else {
+        if (material_wrinkled(m->mat, Ns, &ls, &d[0]) != 0) return 1;
+        Nt = m->mat->Ncr;
+        d[1] = d[2] = d[3] = 0.0;
+    }
+    double fp = pressure_shape(m->pr, s / m->geo->S), p = m->p0 * fp;
+    double c = cos(phb), sn = sin(phb);
+    double fphb = (Nt * sn - p * ls * rb) / F;
+    f[Y_RB] = -ls * c;
+    f[Y_ZB] = ls * sn;
+    f[Y_PHB] = fphb;
+    f[Y_F] = -Nt * c;
+
+    /* Jacobian A of (f_rb, f_phb, f_F) with respect to (rb, phb, F):
+       N_s depends on F, lambda_theta on rb, both through 1/r. */
+    double ls_rb = d[1] / r, ls_F = d[0] / r, Nt_rb = d[3] / r, Nt_F = d[2] / r;
+    double A[3][3] = {
+        {-c * ls_rb, ls * sn, -c * ls_F},
+        {(sn * Nt_rb - p * (ls_rb * rb + ls)) / F, Nt * c / F,
+         (sn * Nt_F - p * rb * ls_F) / F - fphb / F},
+        {-c * Nt_rb, Nt * sn, -c * Nt_F},
+    };
+    const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
+    double *dPhi = f + Y_PHI, *dpsi = f + Y_PSI;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++)
+            dPhi[3 * i + j] = A[i][0] * Phi[j] + A[i][1] * Phi[3 + j] + A[i][2] * Phi[6 + j];
+        dpsi[i] = A[i][0] * psi[0] + A[i][1] * psi[1] + A[i][2] * psi[2];
+    }
+    dpsi[1] += -ls * rb * fp / F; /* explicit d f_phb / d p0 */
+    m->nrhs++;
+    return 0;
+}
+
+static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
+{
+    meridian *m = user;
+    const double *y = N_VGetArrayPointer(yv);
+    point_values pv;
+    if (meridian_point(m, s, y, m->zone, &pv) != 0) {
+        /* no stretch exists for this state: signal it through ROOT_STRETCH */
+        g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
+        g[ROOT_AXIS] = y[Y_RB];
+        g[ROOT_SLACK] = y[Y_F];
+        g[ROOT_STRETCH] = -1.0;
+        return 0;
+    }
+    g[ROOT_ZONE] = pv.margin;
+    g[ROOT_AXIS] = y[Y_RB];
+    g[ROOT_SLACK] = y[Y_F];
+    g[ROOT_STRETCH] = pv.ls;
+    return 0;
+}
+
+meridian *meridian_alloc(const geometry *g, const material *mat, const pressure *pr,
+                         const solver_settings *set, char *err)
+{
+    meridian *m = calloc(1, sizeof *m);
+    if (!m) {
+        set_error(err, CANOPY_ENOMEM, "out of memory");
+        return NULL;
+    }
+    m->geo = g, m->mat = mat, m->pr = pr, m->set = set;
+    if (compat_context_create(&m->ctx) != 0) goto fail;
+    m->y = N_VNew_Serial(NYS, m->ctx);
+    m->ytmp = N_VNew_Serial(NYS, m->ctx);
+    if (!m->y || !m->ytmp) goto fail;
+    N_VConst(0.0, m->y);
+    m->cvode = CVodeCreate(CV_ADAMS, m->ctx);
+    if (!m->cvode) goto fail;
+    COMPAT_SILENCE_CVODE(m->cvode);
+    if (CVodeInit(m->cvode, rhs, 0.0, m->y) != CV_SUCCESS) goto fail;
+    if (CVodeSStolerances(m->cvode, set->rtol, set->atol) != CV_SUCCESS) goto fail;
+    if (CVodeSetUserData(m->cvode, m) != CV_SUCCESS) goto fail;
+    if (CVodeSetMaxNumSteps(m->cvode, set->max_steps) != CV_SUCCESS) goto fail;
+    if (CVodeRootInit(m->cvode, NROOTS, roots) != CV_SUCCESS) goto fail;
+    m->nls = SUNNonlinSol_FixedPoint(m->y, 0, m->ctx);
+    if (!m->nls || CVodeSetNonlinearSolver(m->cvode, m->nls) != CV_SUCCESS) goto fail;
+    return m;
+fail:
+    set_error(err, CANOPY_ESUNDIALS, "could not set up CVODE");
+    meridian_free(m);
+    return NULL;
+}
+
+void meridian_free(meridian *m)
+{
+    if (!m) return;
+    if (m->cvode) CVodeFree(&m->cvode);
+    if (m->nls) SUNNonlinSolFree(m->nls);
+    if (m->y) N_VDestroy(m->y);
+    if (m->ytmp) N_VDestroy(m->ytmp);
+    if (m->ctx) SUNContext_Free(&m->ctx);
+    free(m);
+}
+
+static void accumulate(meridian *m)
+{
+    long nst = 0;
+    CVodeGetNumSteps(m->cvode, &nst);
+    m->nsteps += nst;
+}
+
+static const char *cvode_flag_text(int flag)
+{
+    switch (flag) {
+    case CV_TOO_MUCH_WORK:
+        return "CV_TOO_MUCH_WORK (step limit reached)";
+    case CV_TOO_MUCH_ACC:
+        return "CV_TOO_MUCH_ACC (tolerance too tight)";
+    case CV_ERR_FAILURE:
+        return "CV_ERR_FAILURE (step size underflow)";
+    case CV_CONV_FAILURE:
+        return "CV_CONV_FAILURE (step size underflow)";
+    case CV_REPTD_RHSFUNC_ERR:
+        return "CV_REPTD_RHSFUNC_ERR (state left the admissible range)";
+    case CV_RHSFUNC_FAIL:
+        return "CV_RHSFUNC_FAIL";
+    case CV_UNREC_RHSFUNC_ERR:
+        return "CV_UNREC_RHSFUNC_ERR";
+    case CV_RTFUNC_FAIL:
+        return "CV_RTFUNC_FAIL";
+    case CV_TOO_CLOSE:
+        return "CV_TOO_CLOSE";
+    default:
+        return "CVODE failure";
+    }
+}
+
+/* Emits the requested outputs in (sprev, s] from CVODE's interpolant, so that
+   outputs never change the steps or the root locations. */
+static int emit(meridian *m, double dir, double s, const double *sout, size_t nout, size_t *k,
+                sample_fn fn, void *user, int *stop)
+{
+    while (*k < nout && dir * (s - sout[*k]) >= 0.0) {
+        if (CVodeGetDky(m->cvode, sout[*k], 0, m->ytmp) != CV_SUCCESS) return -1;
+        if (fn(user, sout[*k], N_VGetArrayPointer(m->ytmp), m->zone)) {
+            *stop = 1;
+            return 0;
+        }
+        (*k)++;
+    }
+    return 0;
+}
+
+int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
+                     const double *sout, size_t nout, sample_fn fn, void *user, char *err)
+{
+    double *y = N_VGetArrayPointer(m->y);
+    memset(y, 0, NYS * sizeof *y);
+    memcpy(y, y0, NY * sizeof *y);
+    for (int i = 0; i < 3; i++)
+        y[Y_PHI + 4 * i] = 1.0;
+    m->p0 = p0;
+    m->zone = meridian_zone_of(m, sa, y);
+    m->nshots++;
+    int nevents = 0, stop = 0;
+    size_t k = 0;
+    double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
+    if (!fn) nout = 0;
+    if (CVodeReInit(m->cvode, sa, m->y) != CV_SUCCESS ||
+        CVodeSetStopTime(m->cvode, sb) != CV_SUCCESS)
+        return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
+    while (k < nout && dir * (sout[k] - sa) <= 0.0) {
+        if (fn(user, sout[k], y, m->zone)) return CANOPY_SUCCESS;
+        k++;
+    }
+    for (;;) {
+        int flag = CVode(m->cvode, sb, m->y, &s, CV_ONE_STEP);
+        y = N_VGetArrayPointer(m->y);
+        if (flag < 0) {
+            accumulate(m);
+            return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s", s,
+                             cvode_flag_text(flag));
+        }
+        if (emit(m, dir, s, sout, nout, &k, fn, user, &stop) != 0) {
+            accumulate(m);
+            return set_error(err, CANOPY_ESUNDIALS, "CVodeGetDky failed at s = %g", s);
+        }
+        if (stop) break;
+        if (flag == CV_ROOT_RETURN) {
+            int info[NROOTS];
+            CVodeGetRootInfo(m->cvode, info);
+            if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH]) {
+                accumulate(m);
+                return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
+                                 info[ROOT_AXIS]    ? "the deformed meridian reaches the axis"
+                                 : info[ROOT_SLACK] ? "the meridian goes slack (N_s = 0)"
+                                                    : "the meridional stretch vanishes",
+                                 s);
+            }
+            if (++nevents > m->set->max_events) {
+                accumulate(m);
+                return set_error(err, CANOPY_EINTEGRATE,
+                                 "event chattering: more than %d zone interfaces by s = %.6g",
+                                 m->set->max_events, s);
+            }
+            /* an interface row on each side, then the other zone begins:
+               g = N_theta,taut - N_cr changed sign */
+            if (fn && fn(user, s, y, m->zone)) break;
+            m->zone = m->zone == ZONE_TAUT ? ZONE_WRINKLED : ZONE_TAUT;
+            if (fn && fn(user, s, y, m->zone)) break;
+            accumulate(m);
+            if (CVodeReInit(m->cvode, s, m->y) != CV_SUCCESS ||
+                CVodeSetStopTime(m->cvode, sb) != CV_SUCCESS)
+                return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", s);
+            continue;
+        }
+        if (dir * (s - sb) >= 0.0) break;
+    }
+    accumulate(m);
+    if (yout) memcpy(yout, y, NYS * sizeof *y);
+    return CANOPY_SUCCESS;
+}
+
+void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots)
+{
+    *nrhs = m->nrhs, *nsteps = m->nsteps, *nshots = m->nshots;
+}
+
+void meridian_reset_stats(meridian *m)
+{
+    m->nrhs = m->nsteps = m->nshots = 0;
+}

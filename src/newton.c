@@ -1,0 +1,203 @@
+/*
+ * A thin wrapper around KINSOL: Newton's method with a line search and an
+ * exact Jacobian supplied by the caller (assembled from the sensitivities the
+ * meridian integrator carries), refreshed at every iteration. A failed
+ * meridian integration inside the line search is a recoverable error for
+ * KINSOL, which then shortens the step.
+ */
+#include "canopy_impl.h"
+#include "sundials_compat.h"
+
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct newton {
+    int n, mu, ml;
+    SUNContext ctx;
+    void *kin;
+    N_Vector u, uscale, fscale;
+    SUNMatrix J;
+    SUNLinearSolver LS;
+    /* the system being solved */
+    system_fn fn;
+    void *user;
+    double *jac;     /* Jacobian at the last evaluation, column-major or band */
+    double *cache_u; /* where it was evaluated */
+    int cache_valid;
+    int last_fail; /* status of the last failed evaluation */
+};
+
+static int kin_func(N_Vector uv, N_Vector fv, void *data)
+{
+    newton *nw = data;
+    const double *u = N_VGetArrayPointer(uv);
+    int st = nw->fn(nw->user, u, N_VGetArrayPointer(fv), nw->jac);
+    if (st != 0) {
+        nw->cache_valid = 0;
+        nw->last_fail = st;
+        return st == CANOPY_EINTEGRATE ? 1 : -1;
+    }
+    memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    nw->cache_valid = 1;
+    return 0;
+}
+
+static int kin_jac(N_Vector uv, N_Vector fv, SUNMatrix J, void *data, N_Vector t1, N_Vector t2)
+{
+    (void)t1, (void)t2;
+    newton *nw = data;
+    const double *u = N_VGetArrayPointer(uv);
+    int n = nw->n;
+    if (!nw->cache_valid || memcmp(u, nw->cache_u, (size_t)n * sizeof(double)) != 0) {
+        int st = nw->fn(nw->user, u, N_VGetArrayPointer(fv), nw->jac);
+        if (st != 0) return st == CANOPY_EINTEGRATE ? 1 : -1;
+    }
+    if (nw->mu < 0) {
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++)
+                SM_ELEMENT_D(J, i, j) = nw->jac[i + (size_t)j * n];
+    } else {
+        SUNMatZero(J);
+        int w = nw->mu + nw->ml + 1;
+        for (int j = 0; j < n; j++)
+            for (int i = j - nw->mu; i <= j + nw->ml; i++)
+                if (i >= 0 && i < n)
+                    SM_ELEMENT_B(J, i, j) = nw->jac[(size_t)j * w + (i - j + nw->mu)];
+    }
+    return 0;
+}
+
+newton *newton_alloc(int n, int mu, int ml, char *err)
+{
+    newton *nw = calloc(1, sizeof *nw);
+    if (!nw) {
+        set_error(err, CANOPY_ENOMEM, "out of memory");
+        return NULL;
+    }
+    nw->n = n, nw->mu = mu, nw->ml = ml;
+    size_t jsize = mu < 0 ? (size_t)n * n : (size_t)n * (mu + ml + 1);
+    nw->jac = calloc(jsize, sizeof(double));
+    nw->cache_u = calloc((size_t)n, sizeof(double));
+    if (!nw->jac || !nw->cache_u) goto fail;
+    if (compat_context_create(&nw->ctx) != 0) goto fail;
+    nw->u = N_VNew_Serial(n, nw->ctx);
+    nw->uscale = N_VNew_Serial(n, nw->ctx);
+    nw->fscale = N_VNew_Serial(n, nw->ctx);
+    if (!nw->u || !nw->uscale || !nw->fscale) goto fail;
+    N_VConst(1.0, nw->u);
+    N_VConst(1.0, nw->fscale);
+    nw->kin = KINCreate(nw->ctx);
+    if (!nw->kin) goto fail;
+    COMPAT_SILENCE_KINSOL(nw->kin);
+    if (KINInit(nw->kin, kin_func, nw->u) != KIN_SUCCESS) goto fail;
+    if (mu < 0) {
+        nw->J = SUNDenseMatrix(n, n, nw->ctx);
+        nw->LS = nw->J ? SUNLinSol_Dense(nw->u, nw->J, nw->ctx) : NULL;
+    } else {
+        nw->J = SUNBandMatrix(n, mu, ml, nw->ctx);
+        nw->LS = nw->J ? SUNLinSol_Band(nw->u, nw->J, nw->ctx) : NULL;
+    }
+    if (!nw->LS) goto fail;
+    if (KINSetLinearSolver(nw->kin, nw->LS, nw->J) != KIN_SUCCESS) goto fail;
+    if (KINSetJacFn(nw->kin, kin_jac) != KIN_SUCCESS) goto fail;
+    if (KINSetUserData(nw->kin, nw) != KIN_SUCCESS) goto fail;
+    KINSetMaxSetupCalls(nw->kin, 1); /* exact Newton: fresh Jacobian every iteration */
+    KINSetMaxBetaFails(nw->kin, 20);
+    return nw;
+fail:
+    set_error(err, CANOPY_ESUNDIALS, "could not set up KINSOL for %d unknowns", n);
+    newton_free(nw);
+    return NULL;
+}
+
+void newton_free(newton *nw)
+{
+    if (!nw) return;
+    if (nw->kin) KINFree(&nw->kin);
+    if (nw->LS) SUNLinSolFree(nw->LS);
+    if (nw->J) SUNMatDestroy(nw->J);
+    if (nw->u) N_VDestroy(nw->u);
+    if (nw->uscale) N_VDestroy(nw->uscale);
+    if (nw->fscale) N_VDestroy(nw->fscale);
+    if (nw->ctx) SUNContext_Free(&nw->ctx);
+    free(nw->jac), free(nw->cache_u);
+    free(nw);
+}
+
+static const char *kin_flag_text(int flag)
+{
+    switch (flag) {
+    case KIN_LINESEARCH_NONCONV:
+        return "KIN_LINESEARCH_NONCONV (line search failed)";
+    case KIN_MAXITER_REACHED:
+        return "KIN_MAXITER_REACHED";
+    case KIN_MXNEWT_5X_EXCEEDED:
+        return "KIN_MXNEWT_5X_EXCEEDED (diverging steps)";
+    case KIN_LINESEARCH_BCFAIL:
+        return "KIN_LINESEARCH_BCFAIL (stalled)";
+    case KIN_LINSOLV_NO_RECOVERY:
+        return "KIN_LINSOLV_NO_RECOVERY";
+    case KIN_LSETUP_FAIL:
+        return "KIN_LSETUP_FAIL (singular Jacobian)";
+    case KIN_LSOLVE_FAIL:
+        return "KIN_LSOLVE_FAIL";
+    case KIN_SYSFUNC_FAIL:
+        return "KIN_SYSFUNC_FAIL";
+    case KIN_FIRST_SYSFUNC_ERR:
+        return "KIN_FIRST_SYSFUNC_ERR (the first shot failed)";
+    case KIN_REPTD_SYSFUNC_ERR:
+        return "KIN_REPTD_SYSFUNC_ERR (repeated failed shots)";
+    default:
+        return "KINSOL failure";
+    }
+}
+
+int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale, double ftol,
+                 int max_iters, int *iters, double *fnorm, char *err)
+{
+    int n = nw->n;
+    nw->fn = fn, nw->user = user, nw->cache_valid = 0, nw->last_fail = 0;
+    double *uv = N_VGetArrayPointer(nw->u), *us = N_VGetArrayPointer(nw->uscale);
+    for (int i = 0; i < n; i++) {
+        uv[i] = u[i];
+        us[i] = 1.0 / uscale[i];
+    }
+    KINSetFuncNormTol(nw->kin, ftol);
+    KINSetScaledStepTol(nw->kin, 1e-3 * ftol);
+    KINSetNumMaxIters(nw->kin, max_iters);
+    int flag = KINSol(nw->kin, nw->u, KIN_LINESEARCH, nw->uscale, nw->fscale);
+    long nni = 0;
+    KINGetNumNonlinSolvIters(nw->kin, &nni);
+    *iters = (int)nni;
+    KINGetFuncNorm(nw->kin, fnorm);
+    /* a stalled step or line search at a residual within round-off of the
+       tolerance is a converged solve, not a failure */
+    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= 100.0 * ftol)
+        flag = KIN_SUCCESS;
+    if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
+        memcpy(u, uv, (size_t)n * sizeof(double));
+        return CANOPY_SUCCESS;
+    }
+    if (flag == KIN_STEP_LT_STPTOL)
+        return set_error(err, CANOPY_ENOCONV,
+                         "KINSOL stalled (KIN_STEP_LT_STPTOL) with residual norm %.3g after %ld "
+                         "iterations",
+                         *fnorm, nni);
+    return set_error(err, CANOPY_ENOCONV, "KINSOL: %s, residual norm %.3g after %ld iterations",
+                     kin_flag_text(flag), *fnorm, nni);
+}
+
+const double *newton_last_jacobian(const newton *nw, const double *u)
+{
+    if (!nw->cache_valid || memcmp(u, nw->cache_u, (size_t)nw->n * sizeof(double)) != 0)
+        return NULL;
+    return nw->jac;
+}

@@ -1,0 +1,88 @@
+/*
+ * The pressure distribution p(s) = p0 f(s/S) of eq. (44). Uniform pressure is
+ * f = 1. A table of (chi, f) rows is interpolated by PCHIP: Fritsch-Carlson
+ * slopes (weighted harmonic mean at interior knots, zero where the data turn)
+ * and the three-point end rule of MATLAB's and SciPy's pchip, so that the
+ * interpolant keeps the data's monotonicity and never undershoots below zero.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double end_slope(double h0, double h1, double d0, double d1)
+{
+    double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+    if (s * d0 <= 0.0) return 0.0;
+    if (d0 * d1 <= 0.0 && fabs(s) > 3.0 * fabs(d0)) return 3.0 * d0;
+    return s;
+}
+
+static void pchip_slopes(size_t n, const double *x, const double *f, double *d)
+{
+    if (n == 2) {
+        d[0] = d[1] = (f[1] - f[0]) / (x[1] - x[0]);
+        return;
+    }
+    for (size_t i = 1; i + 1 < n; i++) {
+        double h0 = x[i] - x[i - 1], h1 = x[i + 1] - x[i];
+        double d0 = (f[i] - f[i - 1]) / h0, d1 = (f[i + 1] - f[i]) / h1;
+        if (d0 * d1 <= 0.0) {
+            d[i] = 0.0;
+        } else {
+            double w1 = 2.0 * h1 + h0, w2 = h1 + 2.0 * h0;
+            d[i] = (w1 + w2) / (w1 / d0 + w2 / d1);
+        }
+    }
+    d[0] = end_slope(x[1] - x[0], x[2] - x[1], (f[1] - f[0]) / (x[1] - x[0]),
+                     (f[2] - f[1]) / (x[2] - x[1]));
+    d[n - 1] = end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3],
+                         (f[n - 1] - f[n - 2]) / (x[n - 1] - x[n - 2]),
+                         (f[n - 2] - f[n - 3]) / (x[n - 2] - x[n - 3]));
+}
+
+int pressure_init(pressure *pr, const canopy_scene *sc, char *err)
+{
+    memset(pr, 0, sizeof *pr);
+    pr->dist = sc->distribution;
+    if (pr->dist != PRES_TABLE) return CANOPY_SUCCESS;
+    const table *tb = &sc->pressure_table;
+    pr->n = tb->n;
+    pr->x = malloc(pr->n * sizeof(double));
+    pr->f = malloc(pr->n * sizeof(double));
+    pr->d = malloc(pr->n * sizeof(double));
+    if (!pr->x || !pr->f || !pr->d) {
+        pressure_free(pr);
+        return set_error(err, CANOPY_ENOMEM, "out of memory for the pressure table");
+    }
+    memcpy(pr->x, tb->x, pr->n * sizeof(double));
+    memcpy(pr->f, tb->y, pr->n * sizeof(double));
+    pchip_slopes(pr->n, pr->x, pr->f, pr->d);
+    return CANOPY_SUCCESS;
+}
+
+void pressure_free(pressure *pr)
+{
+    free(pr->x), free(pr->f), free(pr->d);
+    pr->x = pr->f = pr->d = NULL;
+}
+
+double pressure_shape(const pressure *pr, double chi)
+{
+    if (pr->dist != PRES_TABLE) return 1.0;
+    size_t lo = 0, hi = pr->n - 1;
+    if (chi <= pr->x[0]) return pr->f[0];
+    if (chi >= pr->x[hi]) return pr->f[hi];
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (chi < pr->x[mid])
+            hi = mid;
+        else
+            lo = mid;
+    }
+    double h = pr->x[hi] - pr->x[lo], t = (chi - pr->x[lo]) / h;
+    double h00 = (1 + 2 * t) * (1 - t) * (1 - t), h10 = t * (1 - t) * (1 - t);
+    double h01 = t * t * (3 - 2 * t), h11 = t * t * (t - 1);
+    return h00 * pr->f[lo] + h10 * h * pr->d[lo] + h01 * pr->f[hi] + h11 * h * pr->d[hi];
+}

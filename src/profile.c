@@ -1,0 +1,261 @@
+/*
+ * Post-processing of a converged solution: one more integration from C to E
+ * with dense outputs gives the wrinkle zones (from the zone interfaces the
+ * integrator reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and
+ * the meridian profile. The arrays of a profile belong to it.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Uniform output points used for the maxima of a result. */
+#define RESULT_POINTS 2001
+
+int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
+                    double *yend)
+{
+    double y0[NY], y[NYS];
+    if (!S->have_solution)
+        return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
+    double sa = 0.0, sb = S->geo.S;
+    if (S->set.direction == SHOOT_RING) {
+        const double yE[NY] = {S->geo.rE, 0.0, 0.0, S->FE};
+        memcpy(y0, yE, sizeof yE);
+        sa = S->geo.S, sb = 0.0;
+    } else {
+        skirt_state(S, S->P, S->u[0], y0, NULL);
+    }
+    int st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, sout, nout, fn, user, S->shot_err);
+    if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
+    if (yend) memcpy(yend, y, NY * sizeof *y);
+    return CANOPY_SUCCESS;
+}
+
+/* Output points from the start of the sampling pass to its end. */
+static double *sample_points(const canopy_solver *S, size_t n)
+{
+    double *s = malloc(n * sizeof *s);
+    if (!s) return NULL;
+    int down = S->set.direction == SHOOT_RING;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = down ? n - 1 - i : i;
+        s[i] = S->geo.S * (double)k / (double)(n - 1);
+    }
+    s[down ? 0 : n - 1] = S->geo.S;
+    s[down ? n - 1 : 0] = 0.0;
+    return s;
+}
+
+typedef struct {
+    canopy_solver *S;
+    canopy_result *res;
+    int zone, started, overflow, bad;
+    double zbE;
+} result_acc;
+
+static int result_sample(void *user, double s, const double *y, int zone)
+{
+    result_acc *a = user;
+    canopy_result *r = a->res;
+    point_values pv;
+    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+        a->bad = 1;
+        return 1;
+    }
+    if (!a->started || zone != a->zone) {
+        if (zone == ZONE_WRINKLED) {
+            if (r->nzones == CANOPY_MAX_ZONES) {
+                a->overflow = 1;
+                return 1;
+            }
+            r->zones[r->nzones][0] = s;
+            r->zones[r->nzones][1] = s;
+            r->nzones++;
+        }
+        a->started = 1;
+        a->zone = zone;
+    }
+    if (zone == ZONE_WRINKLED) r->zones[r->nzones - 1][1] = s;
+    r->max_Ns = fmax(r->max_Ns, pv.Ns);
+    r->max_Ntheta = fmax(r->max_Ntheta, pv.Nt);
+    if (zone == ZONE_TAUT) {
+        r->max_lambda_s = fmax(r->max_lambda_s, pv.ls);
+        r->max_lambda_theta = fmax(r->max_lambda_theta, pv.lt);
+    }
+    if (pv.margin < r->min_wrinkle_margin) {
+        r->min_wrinkle_margin = pv.margin;
+        r->s_min_margin = s;
+    }
+    a->zbE = y[Y_ZB];
+    return 0;
+}
+
+int solution_results(canopy_solver *S, canopy_result *res)
+{
+    double *s = sample_points(S, RESULT_POINTS), yend[NY];
+    if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    result_acc a = {S, res, 0, 0, 0, 0, 0.0};
+    res->max_Ns = res->max_Ntheta = res->max_lambda_s = res->max_lambda_theta = -INFINITY;
+    res->min_wrinkle_margin = INFINITY;
+    int st = solution_sample(S, s, RESULT_POINTS, result_sample, &a, yend);
+    free(s);
+    if (st != CANOPY_SUCCESS) return st;
+    if (a.overflow)
+        return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
+                         CANOPY_MAX_ZONES);
+    if (a.bad) return set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a profile point");
+    int down = S->set.direction == SHOOT_RING;
+    double wl = 0.0;
+    for (int i = 0; i < res->nzones; i++) {
+        double *z = res->zones[i];
+        if (z[0] > z[1]) {
+            double t = z[0];
+            z[0] = z[1], z[1] = t;
+        }
+        wl += z[1] - z[0];
+    }
+    for (int i = 0; down && i < res->nzones / 2; i++) {
+        double b = res->zones[i][0], e = res->zones[i][1];
+        int j = res->nzones - 1 - i;
+        res->zones[i][0] = res->zones[j][0], res->zones[i][1] = res->zones[j][1];
+        res->zones[j][0] = b, res->zones[j][1] = e;
+    }
+    res->load = S->P;
+    res->lambda_theta0 = S->u[0];
+    res->pressure = S->u[1];
+    res->meridian_length = S->geo.S;
+    res->wrinkle_fraction = wl / S->geo.S;
+    if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
+    if (down) {
+        /* residuals of the cord conditions at C, see shot_down */
+        double L = S->scene->L, phb = yend[Y_PHB];
+        double f0 = (yend[Y_RB] + L * cos(phb)) / L;
+        double f1 = 2.0 * M_PI * yend[Y_F] * sin(phb) / S->P - 1.0;
+        res->top_height = -yend[Y_ZB];
+        res->reaction = -S->P * f1;
+        res->residual_norm = fmax(fabs(f0), fabs(f1));
+    } else {
+        res->top_height = yend[Y_ZB];
+        res->reaction = 2.0 * M_PI * yend[Y_F] * sin(yend[Y_PHB]);
+        res->residual_norm = fmax(fabs(yend[Y_RB] / S->geo.rE - 1.0), fabs(res->reaction / S->P));
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* ---- profiles ---------------------------------------------------------------- */
+
+typedef struct {
+    canopy_solver *S;
+    canopy_profile *p;
+    size_t cap;
+    int fail;
+} profile_acc;
+
+static int grow(canopy_profile *p, size_t cap)
+{
+    double **cols[] = {&p->s,      &p->z,  &p->r,      &p->zbar,     &p->rbar,
+                       &p->phibar, &p->Ns, &p->Ntheta, &p->lambda_s, &p->lambda_theta};
+    for (size_t i = 0; i < sizeof cols / sizeof cols[0]; i++) {
+        double *n = realloc(*cols[i], cap * sizeof(double));
+        if (!n) return -1;
+        *cols[i] = n;
+    }
+    int *w = realloc(p->wrinkled, cap * sizeof(int));
+    if (!w) return -1;
+    p->wrinkled = w;
+    return 0;
+}
+
+static int profile_sample(void *user, double s, const double *y, int zone)
+{
+    profile_acc *a = user;
+    canopy_profile *p = a->p;
+    point_values pv;
+    if (p->count == a->cap) {
+        a->cap *= 2;
+        if (grow(p, a->cap) != 0) {
+            a->fail = CANOPY_ENOMEM;
+            return 1;
+        }
+    }
+    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+        a->fail = CANOPY_EINTEGRATE;
+        return 1;
+    }
+    size_t i = p->count++;
+    p->s[i] = s;
+    p->z[i] = pv.z;
+    p->r[i] = pv.r;
+    p->zbar[i] = y[Y_ZB];
+    p->rbar[i] = y[Y_RB];
+    p->phibar[i] = y[Y_PHB];
+    p->Ns[i] = pv.Ns;
+    p->Ntheta[i] = pv.Nt;
+    p->lambda_s[i] = pv.ls;
+    p->lambda_theta[i] = pv.lt;
+    p->wrinkled[i] = zone == ZONE_WRINKLED;
+    return 0;
+}
+
+static void reverse(double *x, size_t n)
+{
+    for (size_t i = 0; i < n / 2; i++) {
+        double t = x[i];
+        x[i] = x[n - 1 - i], x[n - 1 - i] = t;
+    }
+}
+
+/* A ring-down pass samples from E to C with zbar(E) = 0: put the rows in
+   order of s and measure zbar from C, as for the skirt-up pass. */
+static void reverse_profile(canopy_profile *p)
+{
+    double *cols[] = {p->s,      p->z,  p->r,      p->zbar,     p->rbar,
+                      p->phibar, p->Ns, p->Ntheta, p->lambda_s, p->lambda_theta};
+    size_t n = p->count;
+    for (size_t i = 0; i < sizeof cols / sizeof cols[0]; i++)
+        reverse(cols[i], n);
+    for (size_t i = 0; i < n / 2; i++) {
+        int t = p->wrinkled[i];
+        p->wrinkled[i] = p->wrinkled[n - 1 - i], p->wrinkled[n - 1 - i] = t;
+    }
+    double z0 = p->zbar[0];
+    for (size_t i = 0; i < n; i++)
+        p->zbar[i] -= z0;
+}
+
+canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
+{
+    if (n < 2) {
+        set_error(S->errmsg, CANOPY_EINVAL, "a profile needs at least 2 points, not %zu", n);
+        return NULL;
+    }
+    canopy_profile *p = calloc(1, sizeof *p);
+    double *s = sample_points(S, n);
+    profile_acc a = {S, p, n + 16, 0};
+    if (!p || !s || grow(p, a.cap) != 0) {
+        free(s);
+        canopy_profile_free(p);
+        set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        return NULL;
+    }
+    int st = solution_sample(S, s, n, profile_sample, &a, NULL);
+    free(s);
+    if (st == CANOPY_SUCCESS && !a.fail && S->set.direction == SHOOT_RING) reverse_profile(p);
+    if (st == CANOPY_SUCCESS && a.fail)
+        st = set_error(S->errmsg, a.fail, "could not evaluate the profile");
+    if (st != CANOPY_SUCCESS) {
+        canopy_profile_free(p);
+        return NULL;
+    }
+    return p;
+}
+
+void canopy_profile_free(canopy_profile *p)
+{
+    if (!p) return;
+    free(p->s), free(p->z), free(p->r), free(p->zbar), free(p->rbar), free(p->phibar);
+    free(p->Ns), free(p->Ntheta), free(p->lambda_s), free(p->lambda_theta), free(p->wrinkled);
+    free(p);
+}

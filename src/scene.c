@@ -1,0 +1,899 @@
+/*
+ * Scenes: the description of one problem, read from an INI file (libinih) or
+ * set key by key (--set section.key=value), and checked as a whole before a
+ * solver is built. Every key has one entry in the table `keys` below: its
+ * type, its place in struct canopy_scene and its admissible range, so that
+ * the file parser and canopy_scene_set share one code path and one set of
+ * messages. Data files (shape and pressure tables) are read by
+ * canopy_scene_validate, not when their path is set, so that --set can
+ * replace a path before a missing file matters.
+ */
+#include "canopy_impl.h"
+
+#include <ini.h>
+
+#include <ctype.h>
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Values beyond this magnitude are typing accidents, not problems. */
+#define ABSURD 1e12
+#define ABSURD_TEXT "1e12"
+
+/* Relative tolerance of the exact-looking comparisons (z[0] = 0, chi = 1). */
+#define EXACT_TOL 1e-12
+
+/* Points of the grid on which r(z) > 0 is checked for analytic shapes. */
+#define SHAPE_GRID 2000
+
+/* Longest row of a data file. */
+#define TABLE_LINE 1024
+
+enum key_kind { K_REAL, K_INT, K_LONG, K_ENUM, K_PATH };
+
+/* Bounds are closed unless the matching *_open flag is set. Integer keys
+   always use closed bounds. */
+struct key {
+    const char *section, *name;
+    int kind;
+    size_t offset;
+    double lo, hi;
+    int lo_open, hi_open;
+    const char *const *words; /* K_ENUM: allowed words, NULL-terminated */
+    int base;                 /* K_ENUM: value of words[0] */
+};
+
+static const char *const shape_words[] = {"parabola", "ellipse", "table", NULL};
+static const char *const model_words[] = {"hooke", "neo-hooke", NULL};
+static const char *const dist_words[] = {"uniform", "table", NULL};
+static const char *const method_words[] = {"auto", "single", "multiple", "march", NULL};
+static const char *const direction_words[] = {"skirt", "ring", NULL};
+
+static const char *const sections[] = {"shape", "cords", "material", "pressure", "load", "solver"};
+#define NSECTIONS (sizeof sections / sizeof sections[0])
+
+#define OFF(field) offsetof(struct canopy_scene, field)
+#define ANY -HUGE_VAL, HUGE_VAL, 0, 0
+#define POSITIVE 0.0, HUGE_VAL, 1, 0
+#define OPEN(a, b) (a), (b), 1, 1
+#define INTS(a, b) (a), (b), 0, 0
+#define NORANGE 0.0, 0.0, 0, 0
+
+static const struct key keys[] = {
+    {"shape", "type", K_ENUM, OFF(shape_type), NORANGE, shape_words, SHAPE_PARABOLA},
+    {"shape", "a", K_REAL, OFF(a), ANY, NULL, 0},
+    {"shape", "b", K_REAL, OFF(b), ANY, NULL, 0},
+    /* c is r(0) of the parabola and the semi-axis of the ellipse: positive
+       either way. */
+    {"shape", "c", K_REAL, OFF(c), POSITIVE, NULL, 0},
+    {"shape", "R", K_REAL, OFF(R), POSITIVE, NULL, 0},
+    {"shape", "z0", K_REAL, OFF(z0), ANY, NULL, 0},
+    {"shape", "height", K_REAL, OFF(height), POSITIVE, NULL, 0},
+    {"shape", "file", K_PATH, OFF(shape_file), NORANGE, NULL, 0},
+    {"cords", "length", K_REAL, OFF(L), POSITIVE, NULL, 0},
+    {"material", "model", K_ENUM, OFF(model), NORANGE, model_words, MAT_HOOKE},
+    {"material", "Eh", K_REAL, OFF(Eh), POSITIVE, NULL, 0},
+    {"material", "nu", K_REAL, OFF(nu), OPEN(-1.0, 1.0), NULL, 0},
+    {"material", "N_cr", K_REAL, OFF(N_cr), -HUGE_VAL, 0.0, 0, 0, NULL, 0},
+    {"material", "Es_h", K_REAL, OFF(Es_h), POSITIVE, NULL, 0},
+    {"material", "Etheta_h", K_REAL, OFF(Etheta_h), POSITIVE, NULL, 0},
+    {"material", "nu_s", K_REAL, OFF(nu_s), OPEN(-1.0, 1.0), NULL, 0},
+    {"material", "nu_theta", K_REAL, OFF(nu_theta), OPEN(-1.0, 1.0), NULL, 0},
+    {"material", "C_h", K_REAL, OFF(C_h), POSITIVE, NULL, 0},
+    {"pressure", "distribution", K_ENUM, OFF(distribution), NORANGE, dist_words, PRES_UNIFORM},
+    {"pressure", "table", K_PATH, OFF(pressure_file), NORANGE, NULL, 0},
+    {"load", "P", K_REAL, OFF(P), POSITIVE, NULL, 0},
+    {"solver", "rtol", K_REAL, OFF(solver.rtol), 1e-14, 1e-2, 0, 0, NULL, 0},
+    {"solver", "atol", K_REAL, OFF(solver.atol), POSITIVE, NULL, 0},
+    {"solver", "method", K_ENUM, OFF(solver.method), NORANGE, method_words, METHOD_AUTO},
+    {"solver", "direction", K_ENUM, OFF(solver.direction), NORANGE, direction_words, SHOOT_SKIRT},
+    {"solver", "nodes", K_INT, OFF(solver.nodes), INTS(0, 1e4), NULL, 0},
+    {"solver", "max_iterations", K_INT, OFF(solver.max_iterations), INTS(1, 1e6), NULL, 0},
+    {"solver", "max_events", K_INT, OFF(solver.max_events), INTS(1, 1e6), NULL, 0},
+    {"solver", "max_steps", K_LONG, OFF(solver.max_steps), INTS(1, ABSURD), NULL, 0},
+    {"solver", "apex_eps_phi", K_REAL, OFF(solver.apex_eps_phi), 0.0, 0.5, 1, 0, NULL, 0},
+    {"solver", "march_steps", K_INT, OFF(solver.march_steps), INTS(10, 1e8), NULL, 0},
+    {"solver", "march_delta1", K_REAL, OFF(solver.march_delta1), OPEN(0.0, 1.0), NULL, 0},
+    {"solver", "march_delta2", K_REAL, OFF(solver.march_delta2), OPEN(0.0, 1.0), NULL, 0},
+};
+#define NKEYS (sizeof keys / sizeof keys[0])
+
+/* ---- small helpers ----------------------------------------------------------- */
+
+static char *dup_string(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+static int is_blank(int ch)
+{
+    return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n' || ch == '\v' || ch == '\f';
+}
+
+/* A copy of s[0..n) without leading and trailing blanks; NULL if out of memory. */
+static char *trimmed_copy(const char *s, size_t n)
+{
+    while (n > 0 && is_blank((unsigned char)*s)) {
+        s++;
+        n--;
+    }
+    while (n > 0 && is_blank((unsigned char)s[n - 1]))
+        n--;
+    char *d = malloc(n + 1);
+    if (!d) return NULL;
+    memcpy(d, s, n);
+    d[n] = '\0';
+    return d;
+}
+
+/* dir (of length dirlen, a prefix that ends in '/' or is empty) joined with
+   a relative path; absolute paths are kept as they are. */
+static char *join_path(const char *dir, size_t dirlen, const char *path)
+{
+    if (path[0] == '/' || dirlen == 0) return dup_string(path);
+    int slash = dir[dirlen - 1] != '/';
+    size_t n = strlen(path);
+    char *d = malloc(dirlen + (size_t)slash + n + 1);
+    if (!d) return NULL;
+    memcpy(d, dir, dirlen);
+    if (slash) d[dirlen] = '/';
+    memcpy(d + dirlen + (size_t)slash, path, n + 1);
+    return d;
+}
+
+static void table_free(table *t)
+{
+    free(t->x);
+    free(t->y);
+    t->x = t->y = NULL;
+    t->n = 0;
+}
+
+static int table_copy(table *dst, const table *src)
+{
+    dst->n = 0;
+    dst->x = dst->y = NULL;
+    if (src->n == 0) return 0;
+    dst->x = malloc(src->n * sizeof *dst->x);
+    dst->y = malloc(src->n * sizeof *dst->y);
+    if (!dst->x || !dst->y) {
+        table_free(dst);
+        return -1;
+    }
+    memcpy(dst->x, src->x, src->n * sizeof *dst->x);
+    memcpy(dst->y, src->y, src->n * sizeof *dst->y);
+    dst->n = src->n;
+    return 0;
+}
+
+/* The contents of a scene, without the struct itself. */
+static void scene_clear(canopy_scene *sc)
+{
+    free(sc->shape_file);
+    free(sc->pressure_file);
+    sc->shape_file = sc->pressure_file = NULL;
+    table_free(&sc->shape_table);
+    table_free(&sc->pressure_table);
+}
+
+static const char *word_of(const char *const *words, int base, int value)
+{
+    for (int i = 0; words[i]; i++)
+        if (i + base == value) return words[i];
+    return "?";
+}
+
+/* "a, b, c" into buf. */
+static void list_words(char *buf, size_t size, const char *const *words, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < n && words[i] && used < size; i++) {
+        int k = snprintf(buf + used, size - used, "%s%s", i ? ", " : "", words[i]);
+        if (k < 0) break;
+        used += (size_t)k;
+    }
+}
+
+/* ---- values ------------------------------------------------------------------ */
+
+/* A finite number of sensible magnitude spelling the whole of v. */
+static int parse_number(const char *v, double *x, char *why)
+{
+    char *end;
+    *x = strtod(v, &end);
+    if (end == v) return set_error(why, CANOPY_EINVAL, "not a number");
+    while (is_blank((unsigned char)*end))
+        end++;
+    if (*end) return set_error(why, CANOPY_EINVAL, "not a number (trailing '%s')", end);
+    if (!isfinite(*x)) return set_error(why, CANOPY_EINVAL, "must be a finite number");
+    if (fabs(*x) > ABSURD)
+        return set_error(why, CANOPY_EINVAL,
+                         "magnitude above " ABSURD_TEXT " is not a sensible value");
+    return CANOPY_SUCCESS;
+}
+
+static int in_range(const struct key *k, double x)
+{
+    if (k->lo_open ? !(x > k->lo) : !(x >= k->lo)) return 0;
+    if (k->hi_open ? !(x < k->hi) : !(x <= k->hi)) return 0;
+    return 1;
+}
+
+static int range_error(const struct key *k, char *why)
+{
+    if (k->kind == K_INT || k->kind == K_LONG)
+        return set_error(why, CANOPY_EINVAL, "must be an integer in [%.0f, %.0f]", k->lo, k->hi);
+    if (k->lo == 0.0 && k->lo_open && isinf(k->hi))
+        return set_error(why, CANOPY_EINVAL, "must be positive");
+    if (isinf(k->lo))
+        return set_error(why, CANOPY_EINVAL, "must be %s %g", k->hi_open ? "<" : "<=", k->hi);
+    if (isinf(k->hi))
+        return set_error(why, CANOPY_EINVAL, "must be %s %g", k->lo_open ? ">" : ">=", k->lo);
+    return set_error(why, CANOPY_EINVAL, "must lie in %c%g, %g%c", k->lo_open ? '(' : '[', k->lo,
+                     k->hi, k->hi_open ? ')' : ']');
+}
+
+static const struct key *find_key(const char *section, const char *name, char *why)
+{
+    int known_section = 0;
+    for (size_t i = 0; i < NKEYS; i++) {
+        if (strcmp(keys[i].section, section) != 0) continue;
+        known_section = 1;
+        if (strcmp(keys[i].name, name) == 0) return &keys[i];
+    }
+    char list[256];
+    if (!known_section) {
+        list_words(list, sizeof list, sections, NSECTIONS);
+        if (section[0] == '\0')
+            set_error(why, CANOPY_EINVAL, "key outside any section (sections: %s)", list);
+        else
+            set_error(why, CANOPY_EINVAL, "unknown section [%s] (sections: %s)", section, list);
+        return NULL;
+    }
+    const char *names[NKEYS];
+    size_t n = 0;
+    for (size_t i = 0; i < NKEYS; i++)
+        if (strcmp(keys[i].section, section) == 0) names[n++] = keys[i].name;
+    list_words(list, sizeof list, names, n);
+    set_error(why, CANOPY_EINVAL, "unknown key '%s' in [%s] (keys: %s)", name, section, list);
+    return NULL;
+}
+
+/* Parses value for [section] name and stores it. Relative paths are joined
+   to dir (of length dirlen). On failure writes the reason alone into why;
+   the caller adds where it came from. */
+static int apply(canopy_scene *sc, const char *section, const char *name, const char *value,
+                 const char *dir, size_t dirlen, char *why)
+{
+    const struct key *k = find_key(section, name, why);
+    if (!k) return CANOPY_EINVAL;
+    if (value[0] == '\0') return set_error(why, CANOPY_EINVAL, "empty value");
+
+    char *field = (char *)sc + k->offset;
+    double x;
+    int status;
+    switch (k->kind) {
+    case K_REAL:
+        if ((status = parse_number(value, &x, why))) return status;
+        if (!in_range(k, x)) return range_error(k, why);
+        memcpy(field, &x, sizeof x);
+        return CANOPY_SUCCESS;
+    case K_INT:
+    case K_LONG:
+        if ((status = parse_number(value, &x, why))) return status;
+        if (x != floor(x) || !in_range(k, x)) return range_error(k, why);
+        if (k->kind == K_INT) {
+            int i = (int)x;
+            memcpy(field, &i, sizeof i);
+        } else {
+            long l = (long)x;
+            memcpy(field, &l, sizeof l);
+        }
+        return CANOPY_SUCCESS;
+    case K_ENUM:
+        for (int i = 0; k->words[i]; i++) {
+            if (strcmp(k->words[i], value) == 0) {
+                int e = i + k->base;
+                memcpy(field, &e, sizeof e);
+                return CANOPY_SUCCESS;
+            }
+        }
+        {
+            char list[128];
+            list_words(list, sizeof list, k->words, (size_t)-1);
+            return set_error(why, CANOPY_EINVAL, "must be one of %s", list);
+        }
+    case K_PATH: {
+        char *p = join_path(dir, dirlen, value);
+        if (!p) return set_error(why, CANOPY_ENOMEM, "out of memory");
+        char *old;
+        memcpy(&old, field, sizeof old);
+        free(old);
+        memcpy(field, &p, sizeof p);
+        return CANOPY_SUCCESS;
+    }
+    default:
+        return set_error(why, CANOPY_EINVAL, "internal error: bad key kind");
+    }
+}
+
+/* ---- public: life cycle ------------------------------------------------------ */
+
+canopy_scene *canopy_scene_alloc(void)
+{
+    canopy_scene *sc = calloc(1, sizeof *sc);
+    if (!sc) return NULL;
+    sc->shape_type = SHAPE_NONE;
+    sc->a = sc->b = sc->c = sc->R = sc->z0 = NAN;
+    sc->height = NAN;
+    sc->L = NAN;
+    sc->model = MAT_HOOKE;
+    sc->Eh = 1.0;
+    sc->nu = 0.5;
+    sc->N_cr = 0.0;
+    sc->Es_h = sc->Etheta_h = sc->nu_s = sc->nu_theta = NAN;
+    sc->C_h = 1.0 / 6.0;
+    sc->distribution = PRES_UNIFORM;
+    sc->P = 0.4;
+    sc->solver.rtol = 1e-8;
+    sc->solver.atol = 1e-10;
+    sc->solver.method = METHOD_AUTO;
+    sc->solver.direction = SHOOT_SKIRT;
+    sc->solver.nodes = 0;
+    sc->solver.max_iterations = 50;
+    sc->solver.max_events = 200;
+    sc->solver.max_steps = 100000;
+    sc->solver.apex_eps_phi = 1e-3;
+    sc->solver.march_steps = 10000;
+    sc->solver.march_delta1 = 1e-2;
+    sc->solver.march_delta2 = 1e-3;
+    return sc;
+}
+
+void canopy_scene_free(canopy_scene *sc)
+{
+    if (!sc) return;
+    scene_clear(sc);
+    free(sc);
+}
+
+canopy_scene *canopy_scene_clone(const canopy_scene *sc)
+{
+    if (!sc) return NULL;
+    canopy_scene *d = malloc(sizeof *d);
+    if (!d) return NULL;
+    *d = *sc;
+    d->shape_file = d->pressure_file = NULL;
+    d->shape_table = d->pressure_table = (table){0, NULL, NULL};
+    if ((sc->shape_file && !(d->shape_file = dup_string(sc->shape_file))) ||
+        (sc->pressure_file && !(d->pressure_file = dup_string(sc->pressure_file))) ||
+        table_copy(&d->shape_table, &sc->shape_table) ||
+        table_copy(&d->pressure_table, &sc->pressure_table)) {
+        canopy_scene_free(d);
+        return NULL;
+    }
+    return d;
+}
+
+const char *canopy_scene_errmsg(const canopy_scene *sc)
+{
+    return sc ? sc->errmsg : "";
+}
+
+double canopy_scene_load_P(const canopy_scene *sc)
+{
+    return sc ? sc->P : NAN;
+}
+
+/* ---- public: setting keys ----------------------------------------------------- */
+
+int canopy_scene_set(canopy_scene *sc, const char *key, const char *value, const char *base_dir)
+{
+    if (!sc) return CANOPY_EINVAL;
+    if (!key || !value) return set_error(sc->errmsg, CANOPY_EINVAL, "--set: missing key or value");
+    const char *dot = strchr(key, '.');
+    if (!dot)
+        return set_error(sc->errmsg, CANOPY_EINVAL, "--set %s=%s: expected section.key", key,
+                         value);
+    char *section = trimmed_copy(key, (size_t)(dot - key));
+    char *name = trimmed_copy(dot + 1, strlen(dot + 1));
+    char *val = trimmed_copy(value, strlen(value));
+    int status;
+    char why[ERRMSG_LEN];
+    if (!section || !name || !val) {
+        status = set_error(why, CANOPY_ENOMEM, "out of memory");
+    } else {
+        const char *dir = base_dir ? base_dir : "";
+        status = apply(sc, section, name, val, dir, strlen(dir), why);
+    }
+    if (status) set_error(sc->errmsg, status, "--set %s=%s: %s", key, value, why);
+    free(section);
+    free(name);
+    free(val);
+    return status;
+}
+
+/* ---- public: scene files ----------------------------------------------------- */
+
+/* State shared by the line reader and the key handler while parsing. */
+struct parse {
+    FILE *f;
+    const char *path;
+    size_t dirlen;    /* path[0..dirlen) is the directory, with its '/' */
+    canopy_scene *sc; /* receives the keys */
+    char *errmsg;     /* the caller's scene message buffer */
+    int lineno;       /* line most recently handed to inih */
+    int status;       /* first failure of ours */
+    int err_line;
+};
+
+static int known_section(const char *s)
+{
+    for (size_t i = 0; i < NSECTIONS; i++)
+        if (strcmp(sections[i], s) == 0) return 1;
+    return 0;
+}
+
+/* fgets for inih that counts lines, since Debian's inih is built without
+   INI_HANDLER_LINENO. It also strips leading blanks: inih, built with
+   multi-line values, would otherwise take an indented "key = value" after
+   another key for a continuation of that key's value. Lines too long for
+   inih's buffer, and section headers naming no known section (which inih
+   reports to no handler when the section is empty), stop the parse. */
+static char *read_line(char *str, int num, void *stream)
+{
+    struct parse *st = stream;
+    if (st->status || !fgets(str, num, st->f)) return NULL;
+    st->lineno++;
+    size_t len = strlen(str);
+    if (len == 0 || str[len - 1] != '\n') {
+        int ch = getc(st->f);
+        if (ch != EOF && ch != '\n') {
+            st->status =
+                set_error(st->errmsg, CANOPY_EINVAL, "%s:%d: line too long (at most %d characters)",
+                          st->path, st->lineno, num - 2);
+            st->err_line = st->lineno;
+            return NULL;
+        }
+    }
+    size_t lead = 0;
+    while (lead < len && is_blank((unsigned char)str[lead]) && str[lead] != '\n')
+        lead++;
+    memmove(str, str + lead, len - lead + 1);
+
+    if (str[0] == '[') {
+        char *close = strchr(str, ']');
+        if (close) {
+            char *name = trimmed_copy(str + 1, (size_t)(close - str - 1));
+            if (!name) {
+                st->status = set_error(st->errmsg, CANOPY_ENOMEM, "%s:%d: out of memory", st->path,
+                                       st->lineno);
+            } else if (!known_section(name)) {
+                char list[128];
+                list_words(list, sizeof list, sections, NSECTIONS);
+                st->status = set_error(st->errmsg, CANOPY_EINVAL,
+                                       "%s:%d: unknown section [%s] (sections: %s)", st->path,
+                                       st->lineno, name, list);
+            }
+            free(name);
+            if (st->status) {
+                st->err_line = st->lineno;
+                return NULL;
+            }
+        }
+    }
+    return str;
+}
+
+static int handle_key(void *user, const char *section, const char *name, const char *value)
+{
+    struct parse *st = user;
+    if (st->status) return 0;
+    char *sec = trimmed_copy(section, strlen(section));
+    char why[ERRMSG_LEN];
+    int status = sec ? apply(st->sc, sec, name, value, st->path, st->dirlen, why)
+                     : set_error(why, CANOPY_ENOMEM, "out of memory");
+    if (status) {
+        if (sec && sec[0])
+            set_error(st->errmsg, status, "%s:%d: [%s] %s = %s: %s", st->path, st->lineno, sec,
+                      name, value, why);
+        else
+            set_error(st->errmsg, status, "%s:%d: %s = %s: %s", st->path, st->lineno, name, value,
+                      why);
+        st->status = status;
+        st->err_line = st->lineno;
+    }
+    free(sec);
+    return status == CANOPY_SUCCESS;
+}
+
+/* The text of line n of a file, for the message about a line inih rejected. */
+static void line_text(const char *path, int n, char *buf, size_t size)
+{
+    buf[0] = '\0';
+    FILE *f = fopen(path, "r");
+    if (!f) return;
+    int line = 1, ch;
+    size_t used = 0;
+    while ((ch = getc(f)) != EOF && line <= n) {
+        if (ch == '\n') {
+            line++;
+        } else if (line == n && used + 1 < size) {
+            buf[used++] = (char)ch;
+        }
+    }
+    buf[used] = '\0';
+    fclose(f);
+    size_t len = strlen(buf);
+    while (len > 0 && is_blank((unsigned char)buf[len - 1]))
+        buf[--len] = '\0';
+}
+
+int canopy_scene_load(canopy_scene *sc, const char *path)
+{
+    if (!sc) return CANOPY_EINVAL;
+    if (!path || !path[0]) return set_error(sc->errmsg, CANOPY_EINVAL, "no scene file given");
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return set_error(sc->errmsg, CANOPY_EIO, "cannot open scene file '%s': %s", path,
+                         strerror(errno));
+
+    /* Keys go into a copy, so that a file that fails half way leaves the
+       scene as it was. */
+    canopy_scene *tmp = canopy_scene_clone(sc);
+    if (!tmp) {
+        fclose(f);
+        return set_error(sc->errmsg, CANOPY_ENOMEM, "out of memory reading '%s'", path);
+    }
+    const char *slash = strrchr(path, '/');
+    struct parse st = {f, path, slash ? (size_t)(slash - path + 1) : 0, tmp, sc->errmsg, 0, 0, 0};
+    int ret = ini_parse_stream(read_line, &st, handle_key, &st);
+    int read_failed = ferror(f);
+    fclose(f);
+
+    int status = CANOPY_SUCCESS;
+    if (ret > 0 && (!st.status || ret < st.err_line)) {
+        /* A line inih could not parse, before any failure of ours. */
+        char text[64];
+        line_text(path, ret, text, sizeof text);
+        status =
+            set_error(sc->errmsg, CANOPY_EINVAL,
+                      "%s:%d: expected '[section]' or 'key = value', got '%s'", path, ret, text);
+    } else if (st.status) {
+        status = st.status;
+    } else if (ret == -2) {
+        status = set_error(sc->errmsg, CANOPY_ENOMEM, "out of memory reading '%s'", path);
+    } else if (ret != 0 || read_failed) {
+        status = set_error(sc->errmsg, CANOPY_EIO, "error reading scene file '%s'", path);
+    }
+    if (status) {
+        canopy_scene_free(tmp);
+        return status;
+    }
+    /* Adopt the copy's contents; the caller's message buffer is kept. */
+    char errmsg[ERRMSG_LEN];
+    memcpy(errmsg, sc->errmsg, sizeof errmsg);
+    scene_clear(sc);
+    *sc = *tmp;
+    memcpy(sc->errmsg, errmsg, sizeof errmsg);
+    free(tmp);
+    return CANOPY_SUCCESS;
+}
+
+/* ---- data files ---------------------------------------------------------------- */
+
+/* A data file of two whitespace columns with '#' comments. lines[i] (malloc'd,
+   freed by the caller) is the line number of row i, for later messages.
+   label names the key ("[shape] file"), cols the columns ("z r"). */
+static int read_table(const char *path, const char *label, const char *cols, table *t, int **lines,
+                      char *err)
+{
+    t->n = 0;
+    t->x = t->y = NULL;
+    *lines = NULL;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return set_error(err, CANOPY_EIO, "%s = '%s': cannot open: %s", label, path,
+                         strerror(errno));
+
+    size_t cap = 0;
+    int lineno = 0, status = CANOPY_SUCCESS;
+    char buf[TABLE_LINE];
+    while (fgets(buf, sizeof buf, f)) {
+        lineno++;
+        size_t len = strlen(buf);
+        if (len > 0 && buf[len - 1] != '\n' && !feof(f)) {
+            status = set_error(err, CANOPY_EINVAL, "%s:%d: %s: line too long", path, lineno, label);
+            break;
+        }
+        char *hash = strchr(buf, '#');
+        if (hash) *hash = '\0';
+        char *p = buf;
+        while (is_blank((unsigned char)*p))
+            p++;
+        if (*p == '\0') continue;
+
+        double v[2];
+        char *q = p, *end;
+        int ok = 1;
+        for (int j = 0; j < 2 && ok; j++) {
+            v[j] = strtod(q, &end);
+            ok = end != q && (*end == '\0' || is_blank((unsigned char)*end));
+            q = end;
+        }
+        while (ok && is_blank((unsigned char)*q))
+            q++;
+        len = strlen(p);
+        while (len > 0 && is_blank((unsigned char)p[len - 1]))
+            p[--len] = '\0';
+        if (!ok || *q) {
+            status =
+                set_error(err, CANOPY_EINVAL, "%s:%d: %s: expected two numbers '%s', got '%.60s'",
+                          path, lineno, label, cols, p);
+            break;
+        }
+        if (!isfinite(v[0]) || !isfinite(v[1]) || fabs(v[0]) > ABSURD || fabs(v[1]) > ABSURD) {
+            status = set_error(err, CANOPY_EINVAL,
+                               "%s:%d: %s: numbers must be finite and of magnitude <= " ABSURD_TEXT
+                               ", got '%.60s'",
+                               path, lineno, label, p);
+            break;
+        }
+        if (t->n == cap) {
+            size_t ncap = cap ? 2 * cap : 64;
+            double *nx = realloc(t->x, ncap * sizeof *nx);
+            if (nx) t->x = nx;
+            double *ny = realloc(t->y, ncap * sizeof *ny);
+            if (ny) t->y = ny;
+            int *nl = realloc(*lines, ncap * sizeof *nl);
+            if (nl) *lines = nl;
+            if (!nx || !ny || !nl) {
+                status = set_error(err, CANOPY_ENOMEM, "%s = '%s': out of memory", label, path);
+                break;
+            }
+            cap = ncap;
+        }
+        t->x[t->n] = v[0];
+        t->y[t->n] = v[1];
+        (*lines)[t->n] = lineno;
+        t->n++;
+    }
+    if (!status && ferror(f))
+        status = set_error(err, CANOPY_EIO, "%s = '%s': read error", label, path);
+    fclose(f);
+    if (status) {
+        table_free(t);
+        free(*lines);
+        *lines = NULL;
+    }
+    return status;
+}
+
+static int check_shape_table(const canopy_scene *sc, const int *lines, char *err)
+{
+    const table *t = &sc->shape_table;
+    const char *path = sc->shape_file, *label = "[shape] file";
+    if (t->n < 4)
+        return set_error(err, CANOPY_EINVAL, "%s = '%s': needs at least 4 rows 'z r', found %zu",
+                         label, path, t->n);
+    if (fabs(t->x[0]) > EXACT_TOL)
+        return set_error(err, CANOPY_EINVAL, "%s:%d: %s: the first z must be 0 (the skirt), got %g",
+                         path, lines[0], label, t->x[0]);
+    for (size_t i = 0; i < t->n; i++) {
+        if (i > 0 && !(t->x[i] > t->x[i - 1]))
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: z = %g does not exceed the previous z = %g "
+                             "(z must increase strictly)",
+                             path, lines[i], label, t->x[i], t->x[i - 1]);
+        if (i + 1 < t->n && !(t->y[i] > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: r = %g at z = %g: r must be positive "
+                             "(only the last row, an apex, may have r = 0)",
+                             path, lines[i], label, t->y[i], t->x[i]);
+        if (i + 1 == t->n && t->y[i] < 0)
+            return set_error(err, CANOPY_EINVAL, "%s:%d: %s: r = %g at the last row must be >= 0",
+                             path, lines[i], label, t->y[i]);
+    }
+    return CANOPY_SUCCESS;
+}
+
+static int check_pressure_table(const canopy_scene *sc, const int *lines, char *err)
+{
+    const table *t = &sc->pressure_table;
+    const char *path = sc->pressure_file, *label = "[pressure] table";
+    if (t->n < 2)
+        return set_error(err, CANOPY_EINVAL, "%s = '%s': needs at least 2 rows 'chi f', found %zu",
+                         label, path, t->n);
+    if (fabs(t->x[0]) > EXACT_TOL)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s:%d: %s: the first chi must be 0 (the table must cover [0, 1]), "
+                         "got %g",
+                         path, lines[0], label, t->x[0]);
+    int nonzero = 0;
+    for (size_t i = 0; i < t->n; i++) {
+        if (i > 0 && !(t->x[i] > t->x[i - 1]))
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: chi = %g does not exceed the previous chi = %g "
+                             "(chi must increase strictly)",
+                             path, lines[i], label, t->x[i], t->x[i - 1]);
+        if (t->y[i] < 0)
+            return set_error(err, CANOPY_EINVAL, "%s:%d: %s: f = %g at chi = %g must be >= 0", path,
+                             lines[i], label, t->y[i], t->x[i]);
+        nonzero |= t->y[i] > 0;
+    }
+    if (fabs(t->x[t->n - 1] - 1.0) > EXACT_TOL)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s:%d: %s: the last chi must be 1 (the table must cover [0, 1]), "
+                         "got %g",
+                         path, lines[t->n - 1], label, t->x[t->n - 1]);
+    if (!nonzero)
+        return set_error(err, CANOPY_EINVAL, "%s = '%s': f is zero everywhere", label, path);
+    return CANOPY_SUCCESS;
+}
+
+/* ---- validation ---------------------------------------------------------------- */
+
+/* r(z) of an analytic shape; the ellipse is clamped to r = 0 just outside its
+   ends, where rounding puts a top that lies exactly on the tip. */
+static double shape_r(const canopy_scene *sc, double z)
+{
+    if (sc->shape_type == SHAPE_PARABOLA) return (sc->a * z + sc->b) * z + sc->c;
+    double q = (z - sc->z0) / sc->c;
+    double u = 1.0 - q * q;
+    return sc->R * sqrt(u > 0 ? u : 0.0);
+}
+
+static int check_analytic_shape(const canopy_scene *sc, char *err)
+{
+    const char *type = word_of(shape_words, SHAPE_PARABOLA, sc->shape_type);
+    const char *need = sc->shape_type == SHAPE_PARABOLA ? "a" : "R";
+    double vals[3] = {sc->shape_type == SHAPE_PARABOLA ? sc->a : sc->R,
+                      sc->shape_type == SHAPE_PARABOLA ? sc->b : sc->z0, sc->c};
+    const char *names[3] = {need, sc->shape_type == SHAPE_PARABOLA ? "b" : "z0", "c"};
+    for (int i = 0; i < 3; i++)
+        if (isnan(vals[i]))
+            return set_error(err, CANOPY_EINVAL, "[shape] %s is required for type = %s", names[i],
+                             type);
+    if (isnan(sc->height))
+        return set_error(err, CANOPY_EINVAL, "[shape] height is required for type = %s", type);
+    double Z = sc->height;
+    if (sc->shape_type == SHAPE_ELLIPSE) {
+        double tol = EXACT_TOL * fmax(1.0, sc->c);
+        if (!(sc->R > 0) || !(sc->c > 0))
+            return set_error(err, CANOPY_EINVAL, "[shape] R = %g and c = %g must be positive",
+                             sc->R, sc->c);
+        if (sc->z0 > sc->c + tol)
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] z0 = %g must not exceed c = %g "
+                             "(the skirt z = 0 must lie on the ellipse)",
+                             sc->z0, sc->c);
+        if (Z - sc->z0 > sc->c + tol)
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] height = %g must not exceed z0 + c = %g "
+                             "(the top must lie on the ellipse)",
+                             Z, sc->z0 + sc->c);
+    }
+    for (int i = 0; i < SHAPE_GRID; i++) {
+        double z = Z * i / SHAPE_GRID, r = shape_r(sc, z);
+        if (!(r > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] type = %s: r(%g) = %g, but r must be positive on "
+                             "[0, height)",
+                             type, z, r);
+    }
+    if (sc->shape_type == SHAPE_PARABOLA && sc->a != 0) {
+        /* A dip between grid points can only be at the vertex. */
+        double zv = -sc->b / (2 * sc->a);
+        if (zv > 0 && zv < Z * (1 - 1e-9) && !(shape_r(sc, zv) > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] type = parabola: r(%g) = %g, but r must be positive on "
+                             "[0, height)",
+                             zv, shape_r(sc, zv));
+    }
+    double rZ = shape_r(sc, Z);
+    if (rZ < -EXACT_TOL * fmax(1.0, shape_r(sc, 0)))
+        return set_error(err, CANOPY_EINVAL,
+                         "[shape] height = %g: r(height) = %g < 0 (the top may be an apex, "
+                         "r = 0, but not beyond)",
+                         Z, rZ);
+    return CANOPY_SUCCESS;
+}
+
+static int check_material(const canopy_scene *sc, char *err)
+{
+    const char *names[4] = {"Es_h", "Etheta_h", "nu_s", "nu_theta"};
+    double v[4] = {sc->Es_h, sc->Etheta_h, sc->nu_s, sc->nu_theta};
+    int given = 0;
+    for (int i = 0; i < 4; i++)
+        given += !isnan(v[i]);
+    if (given == 0) return CANOPY_SUCCESS;
+    for (int i = 0; i < 4; i++)
+        if (isnan(v[i]))
+            return set_error(err, CANOPY_EINVAL,
+                             "[material] %s is missing: the orthotropic moduli Es_h, Etheta_h, "
+                             "nu_s, nu_theta must be given all together or not at all",
+                             names[i]);
+    if (!(sc->nu_s * sc->nu_theta < 1))
+        return set_error(err, CANOPY_EINVAL, "[material] nu_s * nu_theta = %g must be < 1",
+                         sc->nu_s * sc->nu_theta);
+    return CANOPY_SUCCESS;
+}
+
+int canopy_scene_validate(canopy_scene *sc)
+{
+    if (!sc) return CANOPY_EINVAL;
+    char *err = sc->errmsg;
+
+    /* A height equal to the last z of the table read last time was our own
+       default (or agreed with it): let it follow a changed file rather than
+       fail, so that validating again after --set shape.file works. */
+    double prev_top = sc->shape_table.n ? sc->shape_table.x[sc->shape_table.n - 1] : NAN;
+    table_free(&sc->shape_table);
+    table_free(&sc->pressure_table);
+
+    if (sc->shape_type == SHAPE_NONE)
+        return set_error(err, CANOPY_EINVAL,
+                         "[shape] type is required (one of parabola, ellipse, table)");
+    if (isnan(sc->L)) return set_error(err, CANOPY_EINVAL, "[cords] length is required");
+
+    int status;
+    double r0;
+    if (sc->shape_type == SHAPE_TABLE) {
+        if (!sc->shape_file)
+            return set_error(err, CANOPY_EINVAL, "[shape] file is required for type = table");
+        int *lines;
+        status = read_table(sc->shape_file, "[shape] file", "z r", &sc->shape_table, &lines, err);
+        if (!status) status = check_shape_table(sc, lines, err);
+        free(lines);
+        if (status) {
+            table_free(&sc->shape_table);
+            return status;
+        }
+        double top = sc->shape_table.x[sc->shape_table.n - 1];
+        if (isnan(sc->height) || sc->height == prev_top) {
+            sc->height = top;
+        } else if (fabs(sc->height - top) > EXACT_TOL * fmax(1.0, fabs(top))) {
+            set_error(err, CANOPY_EINVAL,
+                      "[shape] height = %g does not match the last z = %g of '%s' "
+                      "(leave height out to use the table's)",
+                      sc->height, top, sc->shape_file);
+            table_free(&sc->shape_table);
+            return CANOPY_EINVAL;
+        }
+        r0 = sc->shape_table.y[0];
+    } else {
+        if ((status = check_analytic_shape(sc, err))) return status;
+        r0 = shape_r(sc, 0);
+    }
+
+    if (!(sc->L > r0))
+        status = set_error(err, CANOPY_EINVAL,
+                           "[cords] length = %g must exceed the skirt radius r(0) = %g", sc->L, r0);
+    if (!status) status = check_material(sc, err);
+    if (!status && sc->distribution == PRES_TABLE) {
+        if (!sc->pressure_file) {
+            status = set_error(err, CANOPY_EINVAL,
+                               "[pressure] table is required for distribution = table");
+        } else {
+            int *lines;
+            status = read_table(sc->pressure_file, "[pressure] table", "chi f", &sc->pressure_table,
+                                &lines, err);
+            if (!status) status = check_pressure_table(sc, lines, err);
+            free(lines);
+        }
+    }
+    if (status) {
+        table_free(&sc->shape_table);
+        table_free(&sc->pressure_table);
+    }
+    return status;
+}

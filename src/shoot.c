@@ -1,0 +1,445 @@
+/*
+ * Single shooting from the skirt C to the top E, solved by KINSOL, and the
+ * incremental loading around it (Section 3.1).
+ *
+ * Unknowns (lambda_theta0, p0). The start state follows from (17)-(21) and
+ * (6): rb0 = r0 lambda_theta0, beta = asin(rb0 / L), phb0 = beta + pi/2,
+ * F0 = P / (2 pi cos beta). The residuals are the ring condition (22),
+ * lambda_theta(E) - 1, and the reaction (25) relative to the load,
+ * R / P = 2 pi F_E sin(phb_E) / P (global equilibrium (24)). Their exact
+ * Jacobian comes from the sensitivities integrated with the meridian.
+ *
+ * Continuation in P: a solve starts from the solver's previous solution with
+ * the tangent predictor u + (du/dP) dP (du/dP = -J^-1 dF/dP, also from the
+ * sensitivities); failed steps are halved, easy ones doubled, in log P.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Load from which a cold start is retried when the target itself fails:
+   single shooting is best conditioned at moderate loads. */
+#define ANCHOR_LOAD 1.0
+/* Continuation: smallest relative step in P and largest growth per step. */
+#define MIN_STEP 1e-6
+#define MAX_STEPS 400
+/* Cold start: bracket of lambda_theta0 and the ring residual at which the
+   bisection hands over to Newton. */
+#define COLD_LT_MIN 0.5
+#define COLD_FIRST_STEP 0.01
+#define COLD_RESIDUAL 1e-2
+
+int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0)
+{
+    double L = S->scene->L, rb0 = S->r0 * lt0;
+    if (!(rb0 > 0.0) || !(rb0 < L)) return -1;
+    double beta = asin(rb0 / L), cb = cos(beta);
+    y0[Y_RB] = rb0;
+    y0[Y_ZB] = 0.0;
+    y0[Y_PHB] = beta + M_PI / 2.0;
+    y0[Y_F] = P / (2.0 * M_PI * cb);
+    if (dy0) {
+        double dbeta = S->r0 / (L * cb);
+        dy0[0] = S->r0;
+        dy0[1] = dbeta;
+        dy0[2] = P / (2.0 * M_PI) * sin(beta) / (cb * cb) * dbeta;
+    }
+    return 0;
+}
+
+/* One shot: residuals f (2) and, if jac, their Jacobian (column-major) with
+   respect to (lambda_theta0, p0); dP receives d f / d P. */
+static int shot(canopy_solver *S, double P, double lt0, double p0, double *f, double *jac,
+                double *dP)
+{
+    double y0[NY], dy0[3], yE[NYS];
+    if (skirt_state(S, P, lt0, y0, dy0) != 0)
+        return set_error(S->shot_err, CANOPY_EINTEGRATE,
+                         "lambda_theta0 = %.6g puts the skirt outside the cords (rbar0 >= L)", lt0);
+    int st = meridian_segment(S->mer, p0, 0.0, S->geo.S, y0, yE, NULL, 0, NULL, NULL, S->shot_err);
+    if (st != CANOPY_SUCCESS) return st;
+    double rE = S->geo.rE, rb = yE[Y_RB], phb = yE[Y_PHB], F = yE[Y_F];
+    double k = 2.0 * M_PI / P, sn = sin(phb), cs = cos(phb);
+    f[0] = rb / rE - 1.0;
+    f[1] = k * F * sn;
+    if (!jac) return CANOPY_SUCCESS;
+    const double *Phi = yE + Y_PHI, *psi = yE + Y_PSI;
+    double d_lt[3], d_P[3];
+    for (int i = 0; i < 3; i++) {
+        d_lt[i] = Phi[3 * i] * dy0[0] + Phi[3 * i + 1] * dy0[1] + Phi[3 * i + 2] * dy0[2];
+        d_P[i] = Phi[3 * i + 2] * y0[Y_F] / P;
+    }
+    jac[0] = d_lt[0] / rE;
+    jac[1] = k * (d_lt[2] * sn + F * cs * d_lt[1]);
+    jac[2] = psi[0] / rE;
+    jac[3] = k * (psi[2] * sn + F * cs * psi[1]);
+    if (dP) {
+        dP[0] = d_P[0] / rE;
+        dP[1] = k * (d_P[2] * sn + F * cs * d_P[1]) - f[1] / P;
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* Residual tolerance of the shooting equations. Below about 1e-11 the
+   residuals are round-off amplified by the conditioning of shooting
+   (formulation.md section 3), so no Newton iteration could reach less. */
+static double newton_ftol(const canopy_solver *S)
+{
+    return fmax(1e-2 * S->set.rtol, 1e-11);
+}
+
+/* The independent route: shooting from the ring down to the skirt. At E,
+   rb = r_E (22) and, since R = 2 pi F_E sin(phb_E) = 0 with F_E > 0,
+   phb_E = 0; the unknowns are (F_E, p0). At C the cords must be tangent,
+   (17)-(18): rb0 + L cos(phb0) = 0, and carry the load, (6) with I = 0:
+   2 pi F0 sin(phb0) / P - 1 = 0. */
+static int shot_down(canopy_solver *S, double P, double FE, double p0, double *f, double *jac,
+                     double *yC)
+{
+    double L = S->scene->L, yE[NY] = {S->geo.rE, 0.0, 0.0, FE}, y[NYS];
+    int st = meridian_segment(S->mer, p0, S->geo.S, 0.0, yE, y, NULL, 0, NULL, NULL, S->shot_err);
+    if (st != CANOPY_SUCCESS) return st;
+    double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F], k = 2.0 * M_PI / P;
+    f[0] = (rb + L * cos(phb)) / L;
+    f[1] = k * F * sin(phb) - 1.0;
+    if (yC) memcpy(yC, y, NY * sizeof *y);
+    if (!jac) return CANOPY_SUCCESS;
+    const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
+    const double dF[3] = {Phi[2], Phi[5], Phi[8]}; /* d(rb, phb, F)(C) / dF_E */
+    jac[0] = (dF[0] - L * sin(phb) * dF[1]) / L;
+    jac[1] = k * (dF[2] * sin(phb) + F * cos(phb) * dF[1]);
+    jac[2] = (psi[0] - L * sin(phb) * psi[1]) / L;
+    jac[3] = k * (psi[2] * sin(phb) + F * cos(phb) * psi[1]);
+    return CANOPY_SUCCESS;
+}
+
+static int system_down(void *user, const double *u, double *f, double *jac)
+{
+    canopy_solver *S = user;
+    return shot_down(S, S->cur_P, u[0], u[1], f, jac, NULL);
+}
+
+/* Re-solves the held solution by ring-down shooting, started from F_E and p0
+   of the skirt-up solution, and replaces (lambda_theta0, p0) with its root. */
+static int refine_ring_down(canopy_solver *S)
+{
+    double y0[NY], yE[NYS], yC[NY], f[2], fnorm;
+    int iters;
+    skirt_state(S, S->P, S->u[0], y0, NULL);
+    int st =
+        meridian_segment(S->mer, S->u[1], 0.0, S->geo.S, y0, yE, NULL, 0, NULL, NULL, S->shot_err);
+    if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
+    double u[2] = {yE[Y_F], S->u[1]}, scale[2] = {yE[Y_F], S->u[1]};
+    S->cur_P = S->P;
+    st = newton_solve(S->nw2, system_down, S, u, scale, newton_ftol(S), S->set.max_iterations,
+                      &iters, &fnorm, S->errmsg);
+    S->newton_iterations += iters;
+    if (st == CANOPY_SUCCESS) st = shot_down(S, S->P, u[0], u[1], f, NULL, yC);
+    if (st != CANOPY_SUCCESS) return st;
+    S->u[0] = yC[Y_RB] / S->r0;
+    S->u[1] = u[1];
+    S->FE = u[0];
+    return CANOPY_SUCCESS;
+}
+
+static int system_full(void *user, const double *u, double *f, double *jac)
+{
+    canopy_solver *S = user;
+    return shot(S, S->cur_P, u[0], u[1], f, jac, S->cache_dP);
+}
+
+static int system_reaction(void *user, const double *u, double *f, double *jac)
+{
+    canopy_solver *S = user;
+    double f2[2], j2[4];
+    int st = shot(S, S->cur_P, u[0], S->cur_p, f2, jac ? j2 : NULL, NULL);
+    if (st != CANOPY_SUCCESS) return st;
+    f[0] = f2[0];
+    if (jac) jac[0] = j2[0];
+    return CANOPY_SUCCESS;
+}
+
+/* Typical magnitudes of the unknowns at load P: the small-load limit of
+   formulation.md section 4, identity 4. */
+static double pressure_scale(const canopy_solver *S, double P)
+{
+    double r0 = S->r0, rE = S->geo.rE;
+    return P / (M_PI * (r0 * r0 - rE * rE));
+}
+
+/* Newton at load P from guess u; on success stores the solution and its
+   tangent in the solver. */
+static int solve_at(canopy_solver *S, double P, double *u)
+{
+    double scale[2] = {1.0, pressure_scale(S, P)}, fnorm;
+    int iters = 0;
+    S->cur_P = P;
+    int st = newton_solve(S->nw2, system_full, S, u, scale, newton_ftol(S), S->set.max_iterations,
+                          &iters, &fnorm, S->errmsg);
+    S->newton_iterations += iters;
+    if (st != CANOPY_SUCCESS) {
+        if (S->shot_err[0])
+            snprintf(S->errmsg + strlen(S->errmsg), ERRMSG_LEN - strlen(S->errmsg),
+                     "; last failed shot: %s", S->shot_err);
+        return st;
+    }
+    /* tangent du/dP = -J^-1 dF/dP, from the last evaluation if it was at the
+       root, else from a fresh shot */
+    double f[2], Jf[4], *dP = S->cache_dP;
+    const double *J = newton_last_jacobian(S->nw2, u);
+    if (!J) {
+        st = shot(S, P, u[0], u[1], f, Jf, dP);
+        if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
+        J = Jf;
+    }
+    double det = J[0] * J[3] - J[2] * J[1];
+    S->dudP[0] = det != 0.0 ? -(J[3] * dP[0] - J[2] * dP[1]) / det : 0.0;
+    S->dudP[1] = det != 0.0 ? -(-J[1] * dP[0] + J[0] * dP[1]) / det : 0.0;
+    S->have_solution = 1;
+    S->P = P;
+    S->u[0] = u[0], S->u[1] = u[1];
+    return CANOPY_SUCCESS;
+}
+
+/* The pressure that makes the reaction vanish for a meridian that meets the
+   ring with lambda_theta(E) = 1: exact for uniform pressure (formulation.md
+   section 4, identity 1), a first guess otherwise. */
+static double ring_pressure(const canopy_solver *S, double P, double lt0)
+{
+    double rb0 = S->r0 * lt0, rE = S->geo.rE;
+    return P / (M_PI * (rb0 * rb0 - rE * rE));
+}
+
+/* Ring residual lambda_theta(E) - 1 at pressure p0, or along the curve
+   p0 = ring_pressure(lt0) when p0 is 0. Single shooting is so sensitive
+   (formulation.md section 3) that most trajectories cross the axis or flare
+   out; crossing the axis counts as lambda_theta(E) = 0, which keeps the
+   residual increasing in lt0 (the monotonicity of Section 3.2) and makes
+   bisection safe. */
+static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
+{
+    double f[2];
+    int st = shot(S, P, lt0, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), f, NULL, NULL);
+    return st == CANOPY_SUCCESS ? f[0] : -1.0;
+}
+
+/* A starting lambda_theta0 for Newton: an expanding search from 1 for a sign
+   change of the ring residual, then bisection until it is small. The search
+   expands slowly because beyond the band of the root trajectories fail in
+   ways that break the monotonicity. */
+static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0)
+{
+    double lt_max = (1.0 - 1e-9) * S->scene->L / S->r0;
+    double lo = 1.0, flo = ring_residual(S, P, p0, lo), hi = lo, fhi = flo, d = COLD_FIRST_STEP;
+    while (!(flo < 0.0 && fhi > 0.0)) {
+        double x = (flo < 0.0 ? hi + d : lo - d);
+        if (x >= lt_max || x <= COLD_LT_MIN)
+            return set_error(S->errmsg, CANOPY_ENOCONV,
+                             "no start: the ring residual keeps its sign for lambda_theta0 in "
+                             "[%g, %g]",
+                             fmin(lo, x), fmax(hi, x));
+        double fx = ring_residual(S, P, p0, x);
+        if (flo < 0.0)
+            lo = hi, flo = fhi, hi = x, fhi = fx;
+        else
+            hi = lo, fhi = flo, lo = x, flo = fx;
+        d *= 2.0;
+    }
+    double mid = lo;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
+        mid = 0.5 * (lo + hi);
+        double fm = ring_residual(S, P, p0, mid);
+        if (fabs(fm) < COLD_RESIDUAL) break;
+        if (fm < 0.0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    *lt0 = mid;
+    return CANOPY_SUCCESS;
+}
+
+/* A cold start: a bracketed lambda_theta0 on the curve of zero reaction,
+   then Newton on both unknowns. */
+static int solve_cold(canopy_solver *S, double P)
+{
+    double u[2];
+    int st = bracket_lt0(S, P, 0.0, &u[0]);
+    if (st != CANOPY_SUCCESS) return st;
+    u[1] = ring_pressure(S, P, u[0]);
+    return solve_at(S, P, u);
+}
+
+/* Continuation from the held solution to P, stepping in log P. */
+static int continue_to(canopy_solver *S, double P)
+{
+    double x = log(S->P), xt = log(P), h = xt - x;
+    int st = CANOPY_SUCCESS;
+    for (int n = 0; n < MAX_STEPS && x != xt; n++) {
+        double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = exp(xn);
+        if (xn == xt) Pn = P;
+        double u[2] = {S->u[0] + S->dudP[0] * (Pn - S->P), S->u[1] + S->dudP[1] * (Pn - S->P)};
+        st = solve_at(S, Pn, u);
+        if (st == CANOPY_SUCCESS) {
+            x = xn;
+            h *= 2.0;
+        } else {
+            h *= 0.25;
+            if (fabs(h) < MIN_STEP) break;
+        }
+    }
+    if (x == xt && st == CANOPY_SUCCESS) return CANOPY_SUCCESS;
+    return st != CANOPY_SUCCESS
+               ? st
+               : set_error(S->errmsg, CANOPY_ENOCONV, "continuation did not reach P = %g", P);
+}
+
+static double cpu_now(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+int canopy_solve(canopy_solver *S, double P, canopy_result *res)
+{
+    if (!(P > 0.0) || !isfinite(P))
+        return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
+    double t0 = cpu_now();
+    meridian_reset_stats(S->mer);
+    S->newton_iterations = 0;
+    S->errmsg[0] = S->shot_err[0] = 0;
+    int st;
+    if (S->have_solution) {
+        st = continue_to(S, P);
+    } else {
+        st = solve_cold(S, P);
+        if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
+            st = solve_cold(S, ANCHOR_LOAD);
+            if (st == CANOPY_SUCCESS) st = continue_to(S, P);
+        }
+    }
+    if (st != CANOPY_SUCCESS) {
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg);
+        return set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
+    }
+    if (S->set.direction == SHOOT_RING) {
+        st = refine_ring_down(S);
+        if (st != CANOPY_SUCCESS) {
+            S->have_solution = 0;
+            return st;
+        }
+    }
+    memset(res, 0, sizeof *res);
+    st = solution_results(S, res);
+    if (st != CANOPY_SUCCESS) return st;
+    meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
+    res->newton_iterations = S->newton_iterations;
+    res->cpu_seconds = cpu_now() - t0;
+    return CANOPY_SUCCESS;
+}
+
+void canopy_solver_reset(canopy_solver *S)
+{
+    S->have_solution = 0;
+}
+
+int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result *res, int *status,
+                 canopy_progress_fn progress, void *user)
+{
+    int first = CANOPY_SUCCESS;
+    for (size_t i = 0; i < n; i++) {
+        canopy_result r;
+        int st = canopy_solve(S, loads[i], &r);
+        if (st != CANOPY_SUCCESS) {
+            memset(&r, 0, sizeof r);
+            r.load = loads[i];
+            if (first == CANOPY_SUCCESS) first = st;
+        }
+        if (res) res[i] = r;
+        if (status) status[i] = st;
+        if (progress && progress(i, n, loads[i], st, &r, user)) break;
+    }
+    return first;
+}
+
+int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_theta0,
+                    double *reaction)
+{
+    if (!(P > 0.0) || !isfinite(P) || !(p_trial > 0.0) || !isfinite(p_trial))
+        return set_error(S->errmsg, CANOPY_EINVAL,
+                         "load P = %g and trial pressure %g must be positive and finite", P,
+                         p_trial);
+    S->errmsg[0] = S->shot_err[0] = 0;
+    S->cur_P = P;
+    S->cur_p = p_trial;
+    double u, scale = 1.0, fnorm, f[2];
+    int iters;
+    int st = bracket_lt0(S, P, p_trial, &u);
+    if (st == CANOPY_SUCCESS)
+        st = newton_solve(S->nw1, system_reaction, S, &u, &scale, newton_ftol(S),
+                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
+    if (st == CANOPY_SUCCESS) st = shot(S, P, u, p_trial, f, NULL, NULL);
+    if (st != CANOPY_SUCCESS) {
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg[0] ? S->errmsg : S->shot_err);
+        return set_error(S->errmsg, st, "no lambda_theta0 at P = %g, trial pressure %g: %s", P,
+                         p_trial, msg);
+    }
+    *lambda_theta0 = u;
+    *reaction = f[1] * P;
+    return CANOPY_SUCCESS;
+}
+
+canopy_solver *canopy_solver_alloc(canopy_scene *scene)
+{
+    if (canopy_scene_validate(scene) != CANOPY_SUCCESS) return NULL;
+    canopy_solver *S = calloc(1, sizeof *S);
+    if (!S || !(S->scene = canopy_scene_clone(scene))) {
+        free(S);
+        set_error(scene->errmsg, CANOPY_ENOMEM, "out of memory");
+        return NULL;
+    }
+    S->set = scene->solver;
+    int st = geometry_init(&S->geo, scene, scene->errmsg);
+    if (st != CANOPY_SUCCESS) goto fail;
+    geometry_eval(&S->geo, S->geo.t0, NULL, &S->r0, NULL, NULL, NULL, NULL);
+    if (S->geo.rE == 0.0) {
+        set_error(scene->errmsg, CANOPY_EUNSUPPORTED,
+                  "[shape] r(Z) = 0: a canopy without a hole (apex) is not supported yet");
+        goto fail;
+    }
+    if (S->set.method == METHOD_MULTIPLE || S->set.method == METHOD_MARCH) {
+        set_error(scene->errmsg, CANOPY_EUNSUPPORTED, "[solver] method = %s is not supported yet",
+                  S->set.method == METHOD_MULTIPLE ? "multiple" : "march");
+        goto fail;
+    }
+    material_init(&S->mat, scene);
+    if (pressure_init(&S->pr, scene, scene->errmsg) != CANOPY_SUCCESS) goto fail;
+    if (!(S->mer = meridian_alloc(&S->geo, &S->mat, &S->pr, &S->set, scene->errmsg))) goto fail;
+    if (!(S->nw2 = newton_alloc(2, -1, -1, scene->errmsg))) goto fail;
+    if (!(S->nw1 = newton_alloc(1, -1, -1, scene->errmsg))) goto fail;
+    return S;
+fail:
+    canopy_solver_free(S);
+    return NULL;
+}
+
+void canopy_solver_free(canopy_solver *S)
+{
+    if (!S) return;
+    newton_free(S->nw1);
+    newton_free(S->nw2);
+    meridian_free(S->mer);
+    pressure_free(&S->pr);
+    geometry_free(&S->geo);
+    canopy_scene_free(S->scene);
+    free(S);
+}
+
+const char *canopy_solver_errmsg(const canopy_solver *S)
+{
+    return S ? S->errmsg : "";
+}

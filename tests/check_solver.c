@@ -1,0 +1,387 @@
+/*
+ * Physics tests of the core solver: the exact identities of formulation.md
+ * section 4 on solved profiles, the boundary conditions at C and E,
+ * convergence as the tolerance tightens, agreement of skirt-up and ring-down
+ * shooting, the small-load limit, and the wrinkling thresholds the paper and
+ * the formulation notes report.
+ */
+#include "canopy.h"
+
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* |a - b| <= atol + rtol |b| */
+#define ck_assert_close(a, b, rtol, atol)                                                          \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
+                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
+                      fabs(a_ - b_));                                                              \
+    } while (0)
+
+static const char *PARABOLIC[][2] = {
+    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
+    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+static const char *ELLIPTIC[][2] = {
+    {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"}, {"shape.c", "2"},
+    {"shape.height", "2.99"},  {"cords.length", "6"}, {NULL, NULL}};
+
+static canopy_scene *scene_of(const char *base[][2])
+{
+    canopy_scene *sc = canopy_scene_alloc();
+    ck_assert_ptr_nonnull(sc);
+    for (int i = 0; base[i][0]; i++)
+        ck_assert_msg(canopy_scene_set(sc, base[i][0], base[i][1], NULL) == CANOPY_SUCCESS, "%s",
+                      canopy_scene_errmsg(sc));
+    return sc;
+}
+
+static void set(canopy_scene *sc, const char *key, const char *value)
+{
+    ck_assert_msg(canopy_scene_set(sc, key, value, NULL) == CANOPY_SUCCESS, "%s",
+                  canopy_scene_errmsg(sc));
+}
+
+static canopy_solver *solver_of(canopy_scene *sc)
+{
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_msg(s != NULL, "%s", canopy_scene_errmsg(sc));
+    return s;
+}
+
+static void solve(canopy_solver *s, double P, canopy_result *r)
+{
+    int st = canopy_solve(s, P, r);
+    ck_assert_msg(st == CANOPY_SUCCESS, "P = %g: %s", P, canopy_solver_errmsg(s));
+}
+
+/* Solves one scene at one load, cold. */
+static canopy_result solve_scene(const char *base[][2], double P, const char *key,
+                                 const char *value)
+{
+    canopy_scene *sc = scene_of(base);
+    if (key) set(sc, key, value);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    solve(s, P, &r);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+    return r;
+}
+
+/* Identity 1: with uniform pressure and a hole, axial equilibrium of the part
+   below s gives 2 pi F sin(phb) = P - pi p (rb0^2 - rb^2) at every point. */
+static void check_identity_1(const char *base[][2], double P)
+{
+    canopy_scene *sc = scene_of(base);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    solve(s, P, &r);
+    canopy_profile *pr = canopy_solver_profile(s, 500);
+    ck_assert_ptr_nonnull(pr);
+    ck_assert_uint_ge(pr->count, 500);
+    double rb0 = pr->rbar[0], worst = 0.0;
+    for (size_t i = 0; i < pr->count; i++) {
+        double F = pr->r[i] * pr->Ns[i];
+        double lhs = 2.0 * M_PI * F * sin(pr->phibar[i]);
+        double rhs = P - M_PI * r.pressure * (rb0 * rb0 - pr->rbar[i] * pr->rbar[i]);
+        worst = fmax(worst, fabs(lhs - rhs) / P);
+    }
+    ck_assert_msg(worst < 1e-6, "identity 1 violated by %.3g P", worst);
+    canopy_profile_free(pr);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+
+START_TEST(axial_equilibrium_should_hold_at_every_point_of_the_parabolic_canopy)
+{
+    check_identity_1(PARABOLIC, 0.1);
+    check_identity_1(PARABOLIC, 0.4);
+    check_identity_1(PARABOLIC, 2.5);
+}
+END_TEST
+
+START_TEST(axial_equilibrium_should_hold_at_every_point_of_the_elliptic_canopy)
+{
+    check_identity_1(ELLIPTIC, 0.1);
+    check_identity_1(ELLIPTIC, 0.3);
+}
+END_TEST
+
+/* Identity 2: in an ideal wrinkle zone N_theta = 0, so F is constant and
+   sin(phb) - p rb^2 / (2F) is constant (a natural-shape curve). */
+START_TEST(ideal_wrinkle_zones_should_be_natural_shape_curves)
+{
+    const double loads[] = {0.1, 0.4, 1.0, 1.8};
+    for (size_t k = 0; k < sizeof loads / sizeof loads[0]; k++) {
+        canopy_scene *sc = scene_of(PARABOLIC);
+        canopy_solver *s = solver_of(sc);
+        canopy_result r;
+        solve(s, loads[k], &r);
+        ck_assert_int_ge(r.nzones, 1);
+        canopy_profile *pr = canopy_solver_profile(s, 800);
+        ck_assert_ptr_nonnull(pr);
+        int first = 1, rows = 0;
+        double F0 = 0, c0 = 0;
+        for (size_t i = 0; i < pr->count; i++) {
+            if (!pr->wrinkled[i]) continue;
+            double F = pr->r[i] * pr->Ns[i];
+            double c = sin(pr->phibar[i]) - r.pressure * pr->rbar[i] * pr->rbar[i] / (2.0 * F);
+            ck_assert_double_eq(pr->Ntheta[i], 0.0);
+            if (first) F0 = F, c0 = c, first = 0;
+            ck_assert_close(F, F0, 1e-7, 1e-12);
+            /* c is a small difference of O(1) terms: absolute tolerance */
+            ck_assert_close(c, c0, 0, 1e-7);
+            rows++;
+        }
+        ck_assert_int_gt(rows, 10);
+        canopy_profile_free(pr);
+        canopy_solver_free(s);
+        canopy_scene_free(sc);
+    }
+}
+END_TEST
+
+/* Boundary conditions: at C the cords are tangent, (17)-(21); at E the ring
+   holds the membrane, (22), and the reaction vanishes, (24). */
+START_TEST(boundary_conditions_should_hold_at_the_skirt_and_the_ring)
+{
+    const double P = 0.7, L = 4.0, r0 = 2.0, rE = 0.2;
+    canopy_scene *sc = scene_of(PARABOLIC);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    solve(s, P, &r);
+    canopy_profile *pr = canopy_solver_profile(s, 500);
+    ck_assert_ptr_nonnull(pr);
+    size_t e = pr->count - 1;
+    double beta = asin(pr->rbar[0] / L);
+    double T = P / (M_PI * L * sin(2.0 * beta));                      /* (20) */
+    ck_assert_close(pr->rbar[0], r0 * r.lambda_theta0, 1e-14, 0);     /* (3) */
+    ck_assert_close(pr->phibar[0], beta + M_PI / 2.0, 1e-14, 0);      /* (17) */
+    ck_assert_close(pr->Ns[0] * pr->r[0] / pr->rbar[0], T, 1e-12, 0); /* (1), (21) */
+    ck_assert_close(pr->s[0], 0.0, 0, 0);
+    ck_assert_close(pr->s[e], r.meridian_length, 1e-15, 0);
+    ck_assert_close(pr->r[e], rE, 1e-12, 0);
+    ck_assert_close(pr->lambda_theta[e], 1.0, 0, 1e-6); /* (22) */
+    ck_assert_close(r.reaction / P, 0.0, 0, 1e-7);      /* (24) */
+    ck_assert_close(pr->zbar[0], 0.0, 0, 0);
+    ck_assert_close(pr->zbar[e], r.top_height, 1e-12, 0);
+    canopy_profile_free(pr);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* Convergence: as solver.rtol tightens the errors in p and lambda_theta0
+   against a solve at rtol = 1e-12 fall, and the default is within 1e-6. */
+START_TEST(pressure_and_skirt_stretch_should_converge_as_rtol_tightens)
+{
+    const char *tols[] = {"1e-5", "1e-7", "1e-9"};
+    canopy_result ref = solve_scene(PARABOLIC, 0.4, "solver.rtol", "1e-12");
+    canopy_result def = solve_scene(PARABOLIC, 0.4, NULL, NULL);
+    double prev_p = INFINITY, prev_l = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        canopy_result r = solve_scene(PARABOLIC, 0.4, "solver.rtol", tols[k]);
+        double ep = fabs(r.pressure / ref.pressure - 1.0);
+        double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
+        ck_assert_msg(ep < 0.5 * prev_p || ep < 1e-10, "p error %.3g at rtol %s", ep, tols[k]);
+        ck_assert_msg(el < 0.5 * prev_l || el < 1e-10, "lt0 error %.3g at rtol %s", el, tols[k]);
+        prev_p = ep, prev_l = el;
+    }
+    ck_assert_close(def.pressure, ref.pressure, 1e-6, 0);
+    ck_assert_close(def.lambda_theta0, ref.lambda_theta0, 1e-6, 0);
+}
+END_TEST
+
+/* Two independent routes: shooting from the skirt up and from the ring down
+   (unknowns F_E, p) solve different discretised problems; they agree to the
+   tolerance. */
+START_TEST(skirt_up_and_ring_down_shooting_should_agree)
+{
+    const double loads[] = {0.2, 0.4, 1.2, 2.5};
+    for (size_t k = 0; k < sizeof loads / sizeof loads[0]; k++) {
+        canopy_result up = solve_scene(PARABOLIC, loads[k], NULL, NULL);
+        canopy_result dn = solve_scene(PARABOLIC, loads[k], "solver.direction", "ring");
+        ck_assert_close(dn.pressure, up.pressure, 1e-6, 0);
+        ck_assert_close(dn.lambda_theta0, up.lambda_theta0, 1e-6, 0);
+        ck_assert_close(dn.max_Ns, up.max_Ns, 1e-4, 0);
+        ck_assert_int_eq(dn.nzones, up.nzones);
+        for (int i = 0; i < up.nzones; i++) {
+            ck_assert_close(dn.zones[i][0], up.zones[i][0], 0, 1e-5);
+            ck_assert_close(dn.zones[i][1], up.zones[i][1], 0, 1e-5);
+        }
+    }
+    canopy_result up = solve_scene(ELLIPTIC, 0.3, NULL, NULL);
+    canopy_result dn = solve_scene(ELLIPTIC, 0.3, "solver.direction", "ring");
+    ck_assert_close(dn.pressure, up.pressure, 1e-6, 0);
+    ck_assert_close(dn.lambda_theta0, up.lambda_theta0, 1e-6, 0);
+}
+END_TEST
+
+/* Identity 4: as P -> 0 the stretches tend to 1 and
+   p -> P / (pi (r0^2 - rE^2)); the deviation shrinks with the load. */
+START_TEST(small_loads_should_approach_the_rigid_pressure_limit)
+{
+    const double loads[] = {1.0, 0.3, 0.1, 0.05};
+    double prev = INFINITY;
+    canopy_scene *sc = scene_of(PARABOLIC);
+    canopy_solver *s = solver_of(sc);
+    for (size_t k = 0; k < sizeof loads / sizeof loads[0]; k++) {
+        canopy_result r;
+        solve(s, loads[k], &r);
+        double dev = fabs(r.pressure * M_PI * (4.0 - 0.04) / loads[k] - 1.0);
+        ck_assert_msg(dev < prev, "deviation %.3g at P = %g does not shrink", dev, loads[k]);
+        ck_assert_msg(fabs(r.lambda_theta0 - 1.0) < 0.2, "lambda_theta0 %g", r.lambda_theta0);
+        prev = dev;
+    }
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(ideal_parabolic_canopy_should_be_fully_taut_between_1_80_and_1_85)
+{
+    canopy_result a = solve_scene(PARABOLIC, 1.80, NULL, NULL);
+    canopy_result b = solve_scene(PARABOLIC, 1.85, NULL, NULL);
+    ck_assert_int_ge(a.nzones, 1);
+    ck_assert_double_gt(a.wrinkle_fraction, 0.0);
+    ck_assert_int_eq(b.nzones, 0);
+    ck_assert_double_eq(b.wrinkle_fraction, 0.0);
+    ck_assert_double_gt(b.min_wrinkle_margin, 0.0);
+}
+END_TEST
+
+START_TEST(nearly_ideal_canopy_should_wrinkle_at_0_3_and_not_at_1_0)
+{
+    canopy_result a = solve_scene(PARABOLIC, 0.3, "material.N_cr", "-0.05");
+    canopy_result b = solve_scene(PARABOLIC, 1.0, "material.N_cr", "-0.05");
+    canopy_result ideal = solve_scene(PARABOLIC, 0.3, NULL, NULL);
+    ck_assert_int_ge(a.nzones, 1);
+    ck_assert_int_eq(b.nzones, 0);
+    /* a membrane that carries some compression wrinkles less */
+    ck_assert_double_lt(a.wrinkle_fraction, ideal.wrinkle_fraction);
+}
+END_TEST
+
+/* Incremental loading reaches the same solutions as independent cold solves. */
+START_TEST(a_sweep_should_agree_with_cold_solves)
+{
+    const double loads[] = {0.05, 0.3, 0.9, 1.7, 2.5};
+    size_t n = sizeof loads / sizeof loads[0];
+    canopy_result res[5];
+    int status[5];
+    canopy_scene *sc = scene_of(PARABOLIC);
+    canopy_solver *s = solver_of(sc);
+    ck_assert_int_eq(canopy_sweep(s, loads, n, res, status, NULL, NULL), CANOPY_SUCCESS);
+    for (size_t k = 0; k < n; k++) {
+        ck_assert_int_eq(status[k], CANOPY_SUCCESS);
+        canopy_result c = solve_scene(PARABOLIC, loads[k], NULL, NULL);
+        ck_assert_close(res[k].pressure, c.pressure, 1e-6, 0);
+        ck_assert_close(res[k].lambda_theta0, c.lambda_theta0, 1e-6, 0);
+        ck_assert_double_eq(res[k].load, loads[k]);
+    }
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* Figure 3: for a trial pressure p~ with lambda_theta(E) = 1, (30) gives
+   exactly R(p~) = P - pi p~ (r0^2 lambda_theta0(p~)^2 - rE^2); R is nearly
+   linear in p~, as (33) explains, and vanishes at the solved pressure. */
+START_TEST(reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure)
+{
+    const double P = 0.1;
+    double r0 = 3.3 * sqrt(0.75), rE = 3.3 * sqrt(1.0 - 1.99 * 1.99 / 4.0);
+    canopy_scene *sc = scene_of(ELLIPTIC);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    solve(s, P, &r);
+    double lt[3], R[3], pt[3] = {0.8 * r.pressure, r.pressure, 1.2 * r.pressure};
+    for (int k = 0; k < 3; k++) {
+        ck_assert_msg(canopy_reaction(s, P, pt[k], &lt[k], &R[k]) == CANOPY_SUCCESS, "%s",
+                      canopy_solver_errmsg(s));
+        double exact = P - M_PI * pt[k] * (r0 * r0 * lt[k] * lt[k] - rE * rE);
+        ck_assert_close(R[k], exact, 0, 1e-6 * P);
+    }
+    ck_assert_close(R[1] / P, 0.0, 0, 1e-6);
+    ck_assert_close(lt[1], r.lambda_theta0, 1e-7, 0);
+    double slope1 = (R[1] - R[0]) / (pt[1] - pt[0]), slope2 = (R[2] - R[1]) / (pt[2] - pt[1]);
+    ck_assert_close(slope1, slope2, 0.05, 0);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(invalid_solver_arguments_should_be_rejected_with_a_message)
+{
+    canopy_scene *sc = scene_of(PARABOLIC);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    double lt, R;
+    ck_assert_int_eq(canopy_solve(s, -1.0, &r), CANOPY_EINVAL);
+    ck_assert_ptr_nonnull(strstr(canopy_solver_errmsg(s), "load"));
+    ck_assert_int_eq(canopy_solve(s, NAN, &r), CANOPY_EINVAL);
+    ck_assert_int_eq(canopy_reaction(s, 0.1, -0.5, &lt, &R), CANOPY_EINVAL);
+    ck_assert_ptr_null(canopy_solver_profile(s, 10)); /* nothing solved yet */
+    solve(s, 0.4, &r);
+    ck_assert_ptr_null(canopy_solver_profile(s, 1));
+    ck_assert_ptr_nonnull(strstr(canopy_solver_errmsg(s), "2 points"));
+    canopy_solver_free(s);
+    canopy_solver_free(NULL);
+    canopy_profile_free(NULL);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(status_codes_should_have_messages_and_words)
+{
+    for (int st = 0; st >= -7; st--) {
+        ck_assert_str_ne(canopy_strerror(st), "unknown status");
+        ck_assert_str_ne(canopy_status_word(st), "unknown");
+    }
+    ck_assert_str_eq(canopy_status_word(CANOPY_SUCCESS), "converged");
+    ck_assert_str_eq(canopy_strerror(42), "unknown status");
+}
+END_TEST
+
+static Suite *solver_suite(void)
+{
+    Suite *s = suite_create("solver");
+    TCase *id = tcase_create("identities");
+    tcase_set_timeout(id, 120);
+    tcase_add_test(id, axial_equilibrium_should_hold_at_every_point_of_the_parabolic_canopy);
+    tcase_add_test(id, axial_equilibrium_should_hold_at_every_point_of_the_elliptic_canopy);
+    tcase_add_test(id, ideal_wrinkle_zones_should_be_natural_shape_curves);
+    tcase_add_test(id, boundary_conditions_should_hold_at_the_skirt_and_the_ring);
+    tcase_add_test(id, small_loads_should_approach_the_rigid_pressure_limit);
+    tcase_add_test(id, reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure);
+    suite_add_tcase(s, id);
+    TCase *num = tcase_create("numerics");
+    tcase_set_timeout(num, 120);
+    tcase_add_test(num, pressure_and_skirt_stretch_should_converge_as_rtol_tightens);
+    tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
+    tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
+    suite_add_tcase(s, num);
+    TCase *ph = tcase_create("wrinkling");
+    tcase_set_timeout(ph, 120);
+    tcase_add_test(ph, ideal_parabolic_canopy_should_be_fully_taut_between_1_80_and_1_85);
+    tcase_add_test(ph, nearly_ideal_canopy_should_wrinkle_at_0_3_and_not_at_1_0);
+    suite_add_tcase(s, ph);
+    TCase *api = tcase_create("api");
+    tcase_add_test(api, invalid_solver_arguments_should_be_rejected_with_a_message);
+    tcase_add_test(api, status_codes_should_have_messages_and_words);
+    suite_add_tcase(s, api);
+    return s;
+}
+
+int main(void)
+{
+    SRunner *sr = srunner_create(solver_suite());
+    srunner_run_all(sr, CK_NORMAL);
+    int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
