@@ -40,7 +40,7 @@ endif()
 
 set(CANOPY_SOURCES
   src/error.c src/geometry.c src/material.c src/pressure.c src/scene.c
-  src/meridian.c src/newton.c src/shoot.c src/profile.c)
+  src/meridian.c src/newton.c src/shoot.c src/profile.c src/march.c)
 
 function(canopy_library name type)
   add_library(${name} ${type} ${CANOPY_SOURCES})
@@ -69,6 +69,9 @@ if(CANOPY_BUILD_TESTS)
 endif()
 if(CANOPY_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plots/CMakeLists.txt)
+  add_subdirectory(plots)
 endif()
 
 install(TARGETS canopy canopy_static canopy_cli EXPORT canopyTargets

@@ -256,5 +256,9 @@ int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double
 int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
                     double *yend);
 
+/* The paper's own marching scheme (Section 3.2, march.c): solves at load P
+   with solver.method = march and fills res completely. */
+int march_solve(canopy_solver *S, double P, canopy_result *res);
+
 /* Fills the meridian-derived fields of res from the converged solution. */
 int solution_results(canopy_solver *S, canopy_result *res);

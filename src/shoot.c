@@ -306,6 +306,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
         return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
+    if (S->set.method == METHOD_MARCH) return march_solve(S, P, res);
     double t0 = cpu_now();
     meridian_reset_stats(S->mer);
     S->newton_iterations = 0;

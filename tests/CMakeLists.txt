@@ -11,10 +11,10 @@ function(canopy_check name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CK_FORK=yes;CANOPY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(t check_scene check_solver)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c)
-    canopy_check(${t})
-  endif()
+file(GLOB CANOPY_CHECK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/check_*.c)
+foreach(src ${CANOPY_CHECK_SOURCES})
+  get_filename_component(t ${src} NAME_WE)
+  canopy_check(${t})
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
