@@ -4,6 +4,7 @@ project(canopy VERSION 0.1.0 LANGUAGES C)
 option(CANOPY_BUILD_TESTS "Build the Check test suite" ON)
 option(CANOPY_BUILD_BENCH "Build the benchmarks" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CANOPY_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -18,7 +19,10 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 # SUNDIALS 6.x exports SUNDIALS::cvode_shared etc.; 7.x also SUNDIALS::cvode.
 set(CANOPY_SUNDIALS_LIBS)
-foreach(comp cvode kinsol nvecserial sunmatrixdense sunmatrixband sunlinsoldense sunlinsolband)
+# sunnonlinsolfixedpoint: CVODE's fixed-point nonlinear solver (SUNNonlinSol_FixedPoint);
+# Debian's libsundials_cvode happens to contain it, other builds need it named.
+foreach(comp cvode kinsol nvecserial sunmatrixdense sunmatrixband sunlinsoldense sunlinsolband
+    sunnonlinsolfixedpoint)
   if(TARGET SUNDIALS::${comp})
     list(APPEND CANOPY_SUNDIALS_LIBS SUNDIALS::${comp})
   elseif(TARGET SUNDIALS::${comp}_shared)
@@ -40,7 +44,7 @@ endif()
 
 set(CANOPY_SOURCES
   src/error.c src/geometry.c src/material.c src/pressure.c src/scene.c
-  src/meridian.c src/newton.c src/shoot.c src/profile.c src/march.c)
+  src/meridian.c src/newton.c src/shoot.c src/multiple.c src/profile.c src/march.c)
 
 function(canopy_library name type)
   add_library(${name} ${type} ${CANOPY_SOURCES})
@@ -74,8 +78,45 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plots/CMakeLists.txt)
   add_subdirectory(plots)
 endif()
 
+# ---- install: header, libraries, CLI, CMake package, pkg-config file ----------
+# find_package(canopy) gives canopy::canopy (shared) and canopy::canopy_static;
+# the static library's private SUNDIALS and inih dependencies are found again
+# by canopyConfig.cmake. canopy.pc is relocatable (paths relative to its own
+# directory), so `cmake --install build --prefix DIR` yields a working file.
+include(CMakePackageConfigHelpers)
+set(CANOPY_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/canopy)
+set_target_properties(canopy_static PROPERTIES EXPORT_NAME canopy_static)
+set_target_properties(canopy_cli PROPERTIES EXPORT_NAME cli)
+# The installed CLI finds the installed shared library wherever the prefix is.
+file(RELATIVE_PATH CANOPY_BIN_TO_LIB /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
+if(NOT IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}")
+  set_target_properties(canopy_cli PROPERTIES INSTALL_RPATH "$ORIGIN/${CANOPY_BIN_TO_LIB}")
+endif()
 install(TARGETS canopy canopy_static canopy_cli EXPORT canopyTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/canopy.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT canopyTargets NAMESPACE canopy:: DESTINATION ${CANOPY_CMAKEDIR})
+configure_package_config_file(src/canopyConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/canopyConfig.cmake INSTALL_DESTINATION ${CANOPY_CMAKEDIR})
+# 0.x: minor versions may break the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/canopyConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/canopyConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/canopyConfigVersion.cmake DESTINATION ${CANOPY_CMAKEDIR})
+# canopy.pc: ${pcfiledir}-relative unless a directory was given as an absolute path.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(CANOPY_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+  set(CANOPY_PC_LIBDIR "${CMAKE_INSTALL_FULL_LIBDIR}")
+  set(CANOPY_PC_INCLUDEDIR "${CMAKE_INSTALL_FULL_INCLUDEDIR}")
+else()
+  file(RELATIVE_PATH CANOPY_PC_UP /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+  string(REGEX REPLACE "/$" "" CANOPY_PC_UP "${CANOPY_PC_UP}")
+  set(CANOPY_PC_PREFIX "\${pcfiledir}/${CANOPY_PC_UP}")
+  set(CANOPY_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+  set(CANOPY_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
+configure_file(src/canopy.pc.in ${CMAKE_CURRENT_BINARY_DIR}/canopy.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/canopy.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -214,13 +214,43 @@ void newton_free(newton *nw);
 /* Solves f(u) = 0 from the guess in u (overwritten with the root). uscale are
    typical magnitudes of the unknowns. fn fills f and, when jac is not NULL,
    the Jacobian (dense: column-major n x n; band: see newton.c). Returns 0 or a
-   negative status with err set; *iters and *fnorm report the work. */
-int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale, double ftol,
-                 int max_iters, int *iters, double *fnorm, char *err);
+   negative status with err set; *iters and *fnorm report the work. The solve
+   has converged when the max-norm of f is below ftol or the scaled Newton
+   step below steptol. */
+int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale,
+                 const double *fscale, double ftol, double steptol, int max_iters, int *iters,
+                 double *fnorm, char *err);
+
+/* Band Jacobian entry (i, j) in the storage newton_solve passes to fn. */
+#define BAND_AT(jac, mu, ml, i, j) ((jac)[(size_t)(j) * ((mu) + (ml) + 1) + ((i) - (j) + (mu))])
 
 /* The Jacobian of the last successful evaluation if it was made at u (the
    root just found, as a rule), else NULL. */
 const double *newton_last_jacobian(const newton *nw, const double *u);
+
+/* ---- multiple shooting (multiple.c) ------------------------------------------- */
+
+/* Nodes s[0] = 0 < ... < s[nseg] = S. Unknowns u: lambda_theta0, p, then
+   (rb, phb, F, p) at each interior node, so that the Jacobian is banded. */
+typedef struct {
+    int nseg;
+    double *s, *u, *u_prev;
+    double P, P_prev;
+    int have_prev;
+    newton *nw;
+} multishoot;
+
+/* Starts multiple shooting from the solution the solver holds. */
+int ms_start(canopy_solver *S);
+/* Newton on the multiple-shooting equations at load P from a secant or
+   zero-order prediction; on success the solver holds the new solution. */
+int ms_solve_at(canopy_solver *S, double P);
+/* Places the nodes anew from the held solution when the growth of the
+   solutions between nodes calls for it. */
+int ms_adapt(canopy_solver *S);
+int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
+              double *yend);
+void ms_free(multishoot *ms);
 
 /* ---- solver (shoot.c) ---------------------------------------------------------- */
 
@@ -232,7 +262,11 @@ struct canopy_solver {
     solver_settings set;
     meridian *mer;
     newton *nw2, *nw1;
-    double r0; /* skirt radius */
+    double r0;    /* skirt radius */
+    double fmean; /* area-weighted mean of the pressure shape */
+    double cond;  /* |d lambda_theta(E) / d lambda_theta0| of the last single shot */
+    int ms_active;
+    multishoot ms;
     /* the converged solution this solver holds (incremental loading) */
     int have_solution;
     double P, u[2];        /* load, (lambda_theta0, p0) */
@@ -244,11 +278,19 @@ struct canopy_solver {
     double cache_dP[2];
     char shot_err[ERRMSG_LEN];
     char errmsg[ERRMSG_LEN];
+    /* march.c (solver.method = march): the last converged march; NULL until
+       then, freed by march_free */
+    struct march_state *march;
 };
 
 /* The state at the skirt C for load P and hoop stretch lt0: (6), (17)-(21).
    dy0 (may be NULL) receives d(rb, phb, F)/d lt0. Returns -1 if rb0 >= L. */
 int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0);
+
+/* Residual tolerances of Newton (shoot.c). */
+double newton_ftol(const canopy_solver *S);
+double newton_steptol(const canopy_solver *S);
+double pressure_scale(const canopy_solver *S, double P);
 
 /* Integrates the converged solution with outputs (from C to E, or from E to C
    for ring-down shooting, when sout must be descending); yend (may be NULL)
@@ -262,3 +304,14 @@ int march_solve(canopy_solver *S, double P, canopy_result *res);
 
 /* Fills the meridian-derived fields of res from the converged solution. */
 int solution_results(canopy_solver *S, canopy_result *res);
+
+/* ---- marching scheme (march.c) ---------------------------------------------------- */
+/* Added with issue #6. march_solve is declared above. */
+
+/* The meridian of the last converged march, resampled by linear interpolation
+   at n >= 2 points uniform in s plus both sides of every zone interface. NULL
+   on failure, with S->errmsg set. */
+canopy_profile *march_profile(canopy_solver *S, size_t n);
+
+/* Frees what march_solve keeps in S (S->march); safe to call more than once. */
+void march_free(canopy_solver *S);

@@ -26,40 +26,63 @@ void material_init(material *m, const canopy_scene *sc)
     m->Ncr = sc->N_cr;
 }
 
-/* Root of an increasing function f(x) - target on (0, inf) by Newton's method,
-   falling back to bisection whenever a step leaves the current bracket. */
+/* Root of an increasing function f(x) = target on (0, inf): the bracket is
+   grown geometrically from x = 1 (the step squares each time, so even
+   |target| = 1e100 is bracketed in a few dozen evaluations), then Newton's
+   method runs inside it, falling back to bisection (geometric while the
+   bracket spans more than a factor 4) whenever a step leaves the bracket.
+   Returns 0 with the root to within an ulp or two, or -1 when the target is
+   not finite, no bracket exists in [X_MIN, X_MAX], or the iteration does not
+   settle in MAX_ITERS steps. The functions here satisfy
+   f(x) -> -inf as x -> 0 and f(x) ~ x as x -> inf, so -1 means overflow. */
 typedef double (*increasing_fn)(double x, const void *ctx, double *dfdx);
+
+#define X_MIN 1e-100
+#define X_MAX 1e100
+#define MAX_ITERS 400
 
 static int solve_increasing(increasing_fn f, const void *ctx, double target, double *x)
 {
-    double lo = 1.0, hi = 1.0, d;
-    while (f(lo, ctx, &d) > target) {
-        lo *= 0.5;
-        if (lo < 1e-12) return -1;
+    if (!isfinite(target)) return -1;
+    double lo = 1.0, hi = 1.0, d, step = 2.0;
+    while (!(f(lo, ctx, &d) <= target)) {
+        hi = lo;
+        lo /= step;
+        step = fmin(step * step, 1e10);
+        if (lo < X_MIN) return -1;
     }
-    while (f(hi, ctx, &d) < target) {
-        hi *= 2.0;
-        if (hi > 1e12) return -1;
+    step = 2.0;
+    if (target > hi) hi = target; /* f(x) < x: the root lies above target */
+    while (!(f(hi, ctx, &d) >= target)) {
+        lo = hi;
+        hi *= step;
+        step = fmin(step * step, 1e10);
+        if (hi > X_MAX) return -1;
     }
     double xv = fmin(fmax(*x, lo), hi);
-    if (!(xv > 0.0)) xv = 0.5 * (lo + hi);
-    for (int it = 0; it < 200; it++) {
+    if (!(xv > 0.0)) xv = sqrt(lo * hi);
+    for (int it = 0; it < MAX_ITERS; it++) {
         double fx = f(xv, ctx, &d) - target;
-        if (fx == 0.0) break;
+        if (isnan(fx)) return -1;
+        if (fx == 0.0) {
+            *x = xv;
+            return 0;
+        }
         if (fx < 0.0)
             lo = xv;
         else
             hi = xv;
         double xn = xv - fx / d;
-        if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
-        if (fabs(xn - xv) <= 4e-16 * xv) {
-            xv = xn;
-            break;
+        if (!(xn > lo && xn < hi)) xn = hi > 4.0 * lo ? sqrt(lo * hi) : 0.5 * (lo + hi);
+        /* converged: a Newton step of an ulp or two, or a bracket of adjacent
+           doubles (bisection then returns one of its ends) */
+        if (fabs(xn - xv) <= 4.5e-16 * xv || !(xn > lo && xn < hi)) {
+            *x = xn;
+            return 0;
         }
         xv = xn;
     }
-    *x = xv;
-    return 0;
+    return -1;
 }
 
 /* (41): N_s(lambda_s) at fixed lambda_theta, per unit 2Ch. */
@@ -98,7 +121,10 @@ static double nh_Ns_on_Ncr(double ls, const void *vctx, double *d)
 {
     const nh_wrinkle_ctx *c = vctx;
     double lt = 1.0, dummy;
-    solve_increasing(nh_Nt, &ls, c->Ncr2, &lt);
+    if (solve_increasing(nh_Nt, &ls, c->Ncr2, &lt) != 0) {
+        *d = NAN; /* makes the outer iteration bisect and, if it persists, fail */
+        return NAN;
+    }
     /* implicit derivative of lt along N_theta = N_cr */
     double q = 1.0 / (ls * ls * lt * lt * lt);
     double dNt_dlt = 1.0 + 3.0 * q / lt, dNt_dls = 2.0 * q / ls;

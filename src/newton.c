@@ -160,37 +160,40 @@ static const char *kin_flag_text(int flag)
     }
 }
 
-int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale, double ftol,
-                 int max_iters, int *iters, double *fnorm, char *err)
+int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale,
+                 const double *fscale, double ftol, double steptol, int max_iters, int *iters,
+                 double *fnorm, char *err)
 {
     int n = nw->n;
     nw->fn = fn, nw->user = user, nw->cache_valid = 0, nw->last_fail = 0;
     double *uv = N_VGetArrayPointer(nw->u), *us = N_VGetArrayPointer(nw->uscale);
+    double *fs = N_VGetArrayPointer(nw->fscale);
     for (int i = 0; i < n; i++) {
         uv[i] = u[i];
         us[i] = 1.0 / uscale[i];
+        fs[i] = fscale ? 1.0 / fscale[i] : 1.0;
     }
     KINSetFuncNormTol(nw->kin, ftol);
-    KINSetScaledStepTol(nw->kin, 1e-3 * ftol);
+    KINSetScaledStepTol(nw->kin, steptol);
     KINSetNumMaxIters(nw->kin, max_iters);
     int flag = KINSol(nw->kin, nw->u, KIN_LINESEARCH, nw->uscale, nw->fscale);
     long nni = 0;
     KINGetNumNonlinSolvIters(nw->kin, &nni);
     *iters = (int)nni;
     KINGetFuncNorm(nw->kin, fnorm);
-    /* a stalled step or line search at a residual within round-off of the
-       tolerance is a converged solve, not a failure */
-    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= 100.0 * ftol)
+    /* The residuals cannot fall below round-off amplified by the conditioning
+       of shooting, which grows like 1e7 at small loads (formulation.md
+       section 3). A full Newton step below steptol means the unknowns are
+       known to that relative precision: converged, whatever the residual. */
+    double step = INFINITY;
+    KINGetStepLength(nw->kin, &step);
+    if (flag == KIN_STEP_LT_STPTOL || (flag == KIN_LINESEARCH_NONCONV && step <= 10.0 * steptol) ||
+        (flag == KIN_LINESEARCH_NONCONV && *fnorm <= 100.0 * ftol))
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
         memcpy(u, uv, (size_t)n * sizeof(double));
         return CANOPY_SUCCESS;
     }
-    if (flag == KIN_STEP_LT_STPTOL)
-        return set_error(err, CANOPY_ENOCONV,
-                         "KINSOL stalled (KIN_STEP_LT_STPTOL) with residual norm %.3g after %ld "
-                         "iterations",
-                         *fnorm, nni);
     return set_error(err, CANOPY_ENOCONV, "KINSOL: %s, residual norm %.3g after %ld iterations",
                      kin_flag_text(flag), *fnorm, nni);
 }

@@ -81,8 +81,10 @@ double pressure_shape(const pressure *pr, double chi)
         else
             lo = mid;
     }
+    /* the cubic Hermite interpolant in powers of t, which reproduces a flat
+       stretch (and so a constant table, i.e. uniform pressure) exactly,
+       where the Hermite basis would be off by an ulp */
     double h = pr->x[hi] - pr->x[lo], t = (chi - pr->x[lo]) / h;
-    double h00 = (1 + 2 * t) * (1 - t) * (1 - t), h10 = t * (1 - t) * (1 - t);
-    double h01 = t * t * (3 - 2 * t), h11 = t * t * (t - 1);
-    return h00 * pr->f[lo] + h10 * h * pr->d[lo] + h01 * pr->f[hi] + h11 * h * pr->d[hi];
+    double a = h * pr->d[lo], b = h * pr->d[hi], df = pr->f[hi] - pr->f[lo];
+    return pr->f[lo] + t * (a + t * ((3.0 * df - 2.0 * a - b) + t * (a + b - 2.0 * df)));
 }

@@ -19,6 +19,7 @@ int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn
     double y0[NY], y[NYS];
     if (!S->have_solution)
         return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
+    if (S->ms_active) return ms_sample(S, sout, nout, fn, user, yend);
     double sa = 0.0, sb = S->geo.S;
     if (S->set.direction == SHOOT_RING) {
         const double yE[NY] = {S->geo.rE, 0.0, 0.0, S->FE};
@@ -38,7 +39,7 @@ static double *sample_points(const canopy_solver *S, size_t n)
 {
     double *s = malloc(n * sizeof *s);
     if (!s) return NULL;
-    int down = S->set.direction == SHOOT_RING;
+    int down = S->set.direction == SHOOT_RING && !S->ms_active;
     for (size_t i = 0; i < n; i++) {
         size_t k = down ? n - 1 - i : i;
         s[i] = S->geo.S * (double)k / (double)(n - 1);
@@ -106,7 +107,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
                          CANOPY_MAX_ZONES);
     if (a.bad) return set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a profile point");
-    int down = S->set.direction == SHOOT_RING;
+    int down = S->set.direction == SHOOT_RING && !S->ms_active;
     double wl = 0.0;
     for (int i = 0; i < res->nzones; i++) {
         double *z = res->zones[i];
@@ -242,7 +243,8 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
     }
     int st = solution_sample(S, s, n, profile_sample, &a, NULL);
     free(s);
-    if (st == CANOPY_SUCCESS && !a.fail && S->set.direction == SHOOT_RING) reverse_profile(p);
+    if (st == CANOPY_SUCCESS && !a.fail && S->set.direction == SHOOT_RING && !S->ms_active)
+        reverse_profile(p);
     if (st == CANOPY_SUCCESS && a.fail)
         st = set_error(S->errmsg, a.fail, "could not evaluate the profile");
     if (st != CANOPY_SUCCESS) {

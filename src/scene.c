@@ -8,6 +8,9 @@
  * canopy_scene_validate, not when their path is set, so that --set can
  * replace a path before a missing file matters.
  */
+/* The XSI strerror_r (not the GNU one): strerror is not thread-safe. */
+#define _POSIX_C_SOURCE 200809L
+
 #include "canopy_impl.h"
 
 #include <ini.h>
@@ -104,6 +107,13 @@ static const struct key keys[] = {
 #define NKEYS (sizeof keys / sizeof keys[0])
 
 /* ---- small helpers ----------------------------------------------------------- */
+
+/* The text of errno value e in buf (of ERRMSG_LEN), thread-safely. */
+static const char *errno_text(int e, char *buf)
+{
+    if (strerror_r(e, buf, ERRMSG_LEN) != 0) snprintf(buf, ERRMSG_LEN, "error %d", e);
+    return buf;
+}
 
 static char *dup_string(const char *s)
 {
@@ -543,9 +553,10 @@ int canopy_scene_load(canopy_scene *sc, const char *path)
     if (!sc) return CANOPY_EINVAL;
     if (!path || !path[0]) return set_error(sc->errmsg, CANOPY_EINVAL, "no scene file given");
     FILE *f = fopen(path, "r");
+    char why[ERRMSG_LEN];
     if (!f)
         return set_error(sc->errmsg, CANOPY_EIO, "cannot open scene file '%s': %s", path,
-                         strerror(errno));
+                         errno_text(errno, why));
 
     /* Keys go into a copy, so that a file that fails half way leaves the
        scene as it was. */
@@ -601,9 +612,10 @@ static int read_table(const char *path, const char *label, const char *cols, tab
     t->x = t->y = NULL;
     *lines = NULL;
     FILE *f = fopen(path, "r");
+    char why[ERRMSG_LEN];
     if (!f)
         return set_error(err, CANOPY_EIO, "%s = '%s': cannot open: %s", label, path,
-                         strerror(errno));
+                         errno_text(errno, why));
 
     size_t cap = 0;
     int lineno = 0, status = CANOPY_SUCCESS;

@@ -24,8 +24,13 @@
    single shooting is best conditioned at moderate loads. */
 #define ANCHOR_LOAD 1.0
 /* Continuation: smallest relative step in P and largest growth per step. */
-#define MIN_STEP 1e-6
-#define MAX_STEPS 400
+#define MIN_STEP 1e-4
+#define MAX_STEPS 60
+/* Conditioning |d lambda_theta(E) / d lambda_theta0| above which multiple
+   shooting takes over (solver.method = auto), and below which single
+   shooting takes back. */
+#define COND_MULTIPLE 1e5
+#define COND_SINGLE 2e4
 /* Cold start: bracket of lambda_theta0 and the ring residual at which the
    bisection hands over to Newton. */
 #define COLD_LT_MIN 0.5
@@ -86,9 +91,15 @@ static int shot(canopy_solver *S, double P, double lt0, double p0, double *f, do
 /* Residual tolerance of the shooting equations. Below about 1e-11 the
    residuals are round-off amplified by the conditioning of shooting
    (formulation.md section 3), so no Newton iteration could reach less. */
-static double newton_ftol(const canopy_solver *S)
+double newton_ftol(const canopy_solver *S)
 {
     return fmax(1e-2 * S->set.rtol, 1e-11);
+}
+
+/* Relative change of the unknowns below which Newton has converged. */
+double newton_steptol(const canopy_solver *S)
+{
+    return 1e-2 * S->set.rtol;
 }
 
 /* The independent route: shooting from the ring down to the skirt. At E,
@@ -134,8 +145,8 @@ static int refine_ring_down(canopy_solver *S)
     if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
     double u[2] = {yE[Y_F], S->u[1]}, scale[2] = {yE[Y_F], S->u[1]};
     S->cur_P = S->P;
-    st = newton_solve(S->nw2, system_down, S, u, scale, newton_ftol(S), S->set.max_iterations,
-                      &iters, &fnorm, S->errmsg);
+    st = newton_solve(S->nw2, system_down, S, u, scale, NULL, newton_ftol(S), newton_steptol(S),
+                      S->set.max_iterations, &iters, &fnorm, S->errmsg);
     S->newton_iterations += iters;
     if (st == CANOPY_SUCCESS) st = shot_down(S, S->P, u[0], u[1], f, NULL, yC);
     if (st != CANOPY_SUCCESS) return st;
@@ -164,10 +175,10 @@ static int system_reaction(void *user, const double *u, double *f, double *jac)
 
 /* Typical magnitudes of the unknowns at load P: the small-load limit of
    formulation.md section 4, identity 4. */
-static double pressure_scale(const canopy_solver *S, double P)
+double pressure_scale(const canopy_solver *S, double P)
 {
     double r0 = S->r0, rE = S->geo.rE;
-    return P / (M_PI * (r0 * r0 - rE * rE));
+    return P / (M_PI * (r0 * r0 - rE * rE) * S->fmean);
 }
 
 /* Newton at load P from guess u; on success stores the solution and its
@@ -177,8 +188,8 @@ static int solve_at(canopy_solver *S, double P, double *u)
     double scale[2] = {1.0, pressure_scale(S, P)}, fnorm;
     int iters = 0;
     S->cur_P = P;
-    int st = newton_solve(S->nw2, system_full, S, u, scale, newton_ftol(S), S->set.max_iterations,
-                          &iters, &fnorm, S->errmsg);
+    int st = newton_solve(S->nw2, system_full, S, u, scale, NULL, newton_ftol(S), newton_steptol(S),
+                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
     S->newton_iterations += iters;
     if (st != CANOPY_SUCCESS) {
         if (S->shot_err[0])
@@ -195,6 +206,7 @@ static int solve_at(canopy_solver *S, double P, double *u)
         if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
         J = Jf;
     }
+    S->cond = fabs(J[0]);
     double det = J[0] * J[3] - J[2] * J[1];
     S->dudP[0] = det != 0.0 ? -(J[3] * dP[0] - J[2] * dP[1]) / det : 0.0;
     S->dudP[1] = det != 0.0 ? -(-J[1] * dP[0] + J[0] * dP[1]) / det : 0.0;
@@ -210,7 +222,25 @@ static int solve_at(canopy_solver *S, double P, double *u)
 static double ring_pressure(const canopy_solver *S, double P, double lt0)
 {
     double rb0 = S->r0 * lt0, rE = S->geo.rE;
-    return P / (M_PI * (rb0 * rb0 - rE * rE));
+    return P / (M_PI * (rb0 * rb0 - rE * rE) * S->fmean);
+}
+
+/* The mean of the pressure shape f weighted by the projected area of the
+   undeformed meridian, int f d(r^2) / (r0^2 - rE^2): with it ring_pressure
+   is the small-strain limit of the load balance for any pressure table. */
+static double mean_pressure_shape(const canopy_solver *S)
+{
+    if (S->pr.dist != PRES_TABLE) return 1.0;
+    const int n = 2000;
+    double acc = 0.0, rprev = S->r0;
+    for (int i = 1; i <= n; i++) {
+        double r;
+        geometry_eval(&S->geo, geometry_t_at(&S->geo, S->geo.S * i / n), NULL, &r, NULL, NULL, NULL,
+                      NULL);
+        acc += pressure_shape(&S->pr, (i - 0.5) / n) * (rprev * rprev - r * r);
+        rprev = r;
+    }
+    return acc / (S->r0 * S->r0 - S->geo.rE * S->geo.rE);
 }
 
 /* Ring residual lambda_theta(E) - 1 at pressure p0, or along the curve
@@ -221,7 +251,7 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
    bisection safe. */
 static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
 {
-    double f[2];
+    double f[2] = {0.0, 0.0};
     int st = shot(S, P, lt0, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), f, NULL, NULL);
     return st == CANOPY_SUCCESS ? f[0] : -1.0;
 }
@@ -273,28 +303,63 @@ static int solve_cold(canopy_solver *S, double P)
     return solve_at(S, P, u);
 }
 
-/* Continuation from the held solution to P, stepping in log P. */
+/* One continuation step to load Pn from the held solution, by multiple
+   shooting when it is active, else by single shooting with the tangent
+   predictor. */
+static int step_to(canopy_solver *S, double Pn)
+{
+    if (S->ms_active) return ms_solve_at(S, Pn);
+    double u[2] = {S->u[0] + S->dudP[0] * (Pn - S->P), S->u[1] + S->dudP[1] * (Pn - S->P)};
+    return solve_at(S, Pn, u);
+}
+
+/* With solver.method = auto, multiple shooting takes over where single
+   shooting is too ill-conditioned to converge reliably, and hands back
+   where it is well conditioned again (the check costs one shot). */
+static int choose_method(canopy_solver *S)
+{
+    if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
+    if (S->set.method == METHOD_MULTIPLE) return S->ms_active ? ms_adapt(S) : ms_start(S);
+    if (!S->ms_active) return S->cond > COND_MULTIPLE ? ms_start(S) : CANOPY_SUCCESS;
+    double f[2], J[4];
+    if (shot(S, S->P, S->u[0], S->u[1], f, J, NULL) == CANOPY_SUCCESS && fabs(J[0]) < COND_SINGLE) {
+        S->ms_active = 0;
+        return CANOPY_SUCCESS;
+    }
+    return ms_adapt(S);
+}
+
+/* Continuation from the held solution to P, stepping in log P: the step
+   doubles after a success and shrinks fourfold after a failure. A failed
+   single-shooting step is retried at once by multiple shooting (unless
+   solver.method = single). */
 static int continue_to(canopy_solver *S, double P)
 {
     double x = log(S->P), xt = log(P), h = xt - x;
-    int st = CANOPY_SUCCESS;
-    for (int n = 0; n < MAX_STEPS && x != xt; n++) {
-        double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = exp(xn);
-        if (xn == xt) Pn = P;
-        double u[2] = {S->u[0] + S->dudP[0] * (Pn - S->P), S->u[1] + S->dudP[1] * (Pn - S->P)};
-        st = solve_at(S, Pn, u);
-        if (st == CANOPY_SUCCESS) {
+    int st = choose_method(S);
+    for (int n = 0; st == CANOPY_SUCCESS && n < MAX_STEPS && x != xt; n++) {
+        double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
+        int s1 = step_to(S, Pn);
+        if (s1 != CANOPY_SUCCESS && !S->ms_active && S->set.method != METHOD_SINGLE) {
+            st = ms_start(S);
+            if (st != CANOPY_SUCCESS) break;
+            s1 = step_to(S, Pn);
+        }
+        if (s1 == CANOPY_SUCCESS) {
             x = xn;
             h *= 2.0;
+            st = choose_method(S);
         } else {
             h *= 0.25;
-            if (fabs(h) < MIN_STEP) break;
+            if (fabs(h) < MIN_STEP) {
+                st = s1;
+                break;
+            }
         }
     }
-    if (x == xt && st == CANOPY_SUCCESS) return CANOPY_SUCCESS;
-    return st != CANOPY_SUCCESS
-               ? st
-               : set_error(S->errmsg, CANOPY_ENOCONV, "continuation did not reach P = %g", P);
+    if (st != CANOPY_SUCCESS) return st;
+    if (x == xt) return CANOPY_SUCCESS;
+    return set_error(S->errmsg, CANOPY_ENOCONV, "continuation did not reach P = %g", P);
 }
 
 static double cpu_now(void)
@@ -344,7 +409,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 
 void canopy_solver_reset(canopy_solver *S)
 {
-    S->have_solution = 0;
+    S->have_solution = S->ms_active = 0;
 }
 
 int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result *res, int *status,
@@ -380,8 +445,8 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
     int iters;
     int st = bracket_lt0(S, P, p_trial, &u);
     if (st == CANOPY_SUCCESS)
-        st = newton_solve(S->nw1, system_reaction, S, &u, &scale, newton_ftol(S),
-                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
+        st = newton_solve(S->nw1, system_reaction, S, &u, &scale, NULL, newton_ftol(S),
+                          newton_steptol(S), S->set.max_iterations, &iters, &fnorm, S->errmsg);
     if (st == CANOPY_SUCCESS) st = shot(S, P, u, p_trial, f, NULL, NULL);
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
@@ -407,18 +472,14 @@ canopy_solver *canopy_solver_alloc(canopy_scene *scene)
     int st = geometry_init(&S->geo, scene, scene->errmsg);
     if (st != CANOPY_SUCCESS) goto fail;
     geometry_eval(&S->geo, S->geo.t0, NULL, &S->r0, NULL, NULL, NULL, NULL);
-    if (S->geo.rE == 0.0) {
+    if (S->geo.rE == 0.0 && !(S->set.method == METHOD_MARCH)) { /* march: Section 4.4 */
         set_error(scene->errmsg, CANOPY_EUNSUPPORTED,
                   "[shape] r(Z) = 0: a canopy without a hole (apex) is not supported yet");
         goto fail;
     }
-    if (S->set.method == METHOD_MULTIPLE || S->set.method == METHOD_MARCH) {
-        set_error(scene->errmsg, CANOPY_EUNSUPPORTED, "[solver] method = %s is not supported yet",
-                  S->set.method == METHOD_MULTIPLE ? "multiple" : "march");
-        goto fail;
-    }
     material_init(&S->mat, scene);
     if (pressure_init(&S->pr, scene, scene->errmsg) != CANOPY_SUCCESS) goto fail;
+    S->fmean = mean_pressure_shape(S);
     if (!(S->mer = meridian_alloc(&S->geo, &S->mat, &S->pr, &S->set, scene->errmsg))) goto fail;
     if (!(S->nw2 = newton_alloc(2, -1, -1, scene->errmsg))) goto fail;
     if (!(S->nw1 = newton_alloc(1, -1, -1, scene->errmsg))) goto fail;
@@ -433,6 +494,7 @@ void canopy_solver_free(canopy_solver *S)
     if (!S) return;
     newton_free(S->nw1);
     newton_free(S->nw2);
+    ms_free(&S->ms);
     meridian_free(S->mer);
     pressure_free(&S->pr);
     geometry_free(&S->geo);

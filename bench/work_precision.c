@@ -1,0 +1,522 @@
+/*
+ * Work-precision benchmark (issue #6): CPU time against error for the
+ * CVODE + KINSOL route (rtol = 1e-3 ... 1e-11) and for the paper's marching
+ * scheme (M = 100 ... 1e6, delta_1 = delta_2 = 0.1 / M, and once with the
+ * paper's M = 10000, delta_1 = 1e-2, delta_2 = 1e-3), on the example scenes.
+ * Errors are relative, against the CVODE solve at rtol = 1e-12 (cross-checked
+ * with ring-down shooting at the same tolerance). Every time is the median
+ * CPU time (CLOCK_PROCESS_CPUTIME_ID) of repeated cold solves.
+ *
+ * usage: work_precision [--out docs/performance.md] [--data out/data/work_precision.dat]
+ *                       [--scenes DIR] [--max-steps M] [--quick]
+ *        work_precision --profile-loop N [--scenes DIR]
+ *
+ * --profile-loop makes N cold CVODE solves of parabolic_hole at P = 0.3 and
+ * nothing else, for perf record (bench/run.sh appends the profile).
+ *
+ * The markdown report goes to --out (stdout if absent), the data file (one row
+ * per run, columns named in its header) to --data.
+ */
+#include "canopy.h"
+#include "canopy_impl.h" /* march_free: canopy_solver_free has no march hook yet */
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Repeat a run until this much CPU time is spent (at least MIN_RUNS, at most
+   MAX_RUNS runs; runs longer than LONG_RUN seconds are done once). */
+#define TARGET_SECONDS 0.3
+#define MIN_RUNS 3
+#define MAX_RUNS 21
+#define LONG_RUN 3.0
+#define NRTOL 9
+#define MAX_M 13
+
+typedef struct {
+    const char *file, *name;
+    double P;
+} scene_case;
+
+static const scene_case CASES[] = {
+    {"parabolic_hole.ini", "parabolic_hole", 0.3},
+    {"parabolic_hole.ini", "parabolic_hole", 1.9},
+    {"elliptic_hole.ini", "elliptic_hole", 0.3},
+    {"elliptic_apex.ini", "elliptic_apex", 0.3},
+};
+#define NCASES (sizeof CASES / sizeof CASES[0])
+
+enum { METHOD_CVODE = 0, METHOD_MARCH_TIGHT = 1, METHOD_MARCH_PAPER = 2 };
+
+typedef struct {
+    int ok;
+    double setting; /* rtol or M */
+    double seconds;
+    int runs;
+    double ep, elt, eNs, eif; /* relative errors; eif: max |interface - ref| / S */
+    canopy_result r;
+} run_row;
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* A scene from file plus key=value overrides (NULL-terminated pairs). */
+static canopy_scene *load_scene(const char *dir, const char *file, const char *const *kv, char *err,
+                                size_t errlen)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, file);
+    canopy_scene *sc = canopy_scene_alloc();
+    if (!sc) return NULL;
+    if (canopy_scene_load(sc, path) != CANOPY_SUCCESS) goto fail;
+    for (int i = 0; kv && kv[i]; i += 2)
+        if (canopy_scene_set(sc, kv[i], kv[i + 1], NULL) != CANOPY_SUCCESS) goto fail;
+    return sc;
+fail:
+    snprintf(err, errlen, "%s", canopy_scene_errmsg(sc));
+    canopy_scene_free(sc);
+    return NULL;
+}
+
+static void free_solver(canopy_solver *s)
+{
+    if (s) march_free(s);
+    canopy_solver_free(s);
+}
+
+/* Median CPU time of cold solves at P: a fresh solver per run, so that
+   neither route starts from a previous solution. */
+static int timed_solve(canopy_scene *sc, double P, run_row *row, char *err, size_t errlen)
+{
+    double t[MAX_RUNS], total = 0.0;
+    int n = 0;
+    while (n < MAX_RUNS) {
+        canopy_solver *s = canopy_solver_alloc(sc);
+        if (!s) {
+            snprintf(err, errlen, "%s", canopy_scene_errmsg(sc));
+            return -1;
+        }
+        double t0 = cpu_now();
+        int st = canopy_solve(s, P, &row->r);
+        t[n] = cpu_now() - t0;
+        if (st != CANOPY_SUCCESS) {
+            snprintf(err, errlen, "%s", canopy_solver_errmsg(s));
+            free_solver(s);
+            return -1;
+        }
+        free_solver(s);
+        total += t[n++];
+        if (t[0] > LONG_RUN) break;
+        if (n >= MIN_RUNS && total >= TARGET_SECONDS) break;
+    }
+    qsort(t, (size_t)n, sizeof t[0], cmp_double);
+    row->seconds = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
+    row->runs = n;
+    return 0;
+}
+
+static double rel(double a, double b)
+{
+    return fabs(a - b) / fmax(fabs(b), 1e-300);
+}
+
+static void errors(run_row *row, const canopy_result *ref)
+{
+    const canopy_result *r = &row->r;
+    row->ep = rel(r->pressure, ref->pressure);
+    row->elt = rel(r->lambda_theta0, ref->lambda_theta0);
+    row->eNs = rel(r->max_Ns, ref->max_Ns);
+    if (r->nzones != ref->nzones) {
+        row->eif = NAN;
+    } else {
+        double e = 0.0;
+        for (int i = 0; i < r->nzones; i++)
+            for (int j = 0; j < 2; j++)
+                e = fmax(e, fabs(r->zones[i][j] - ref->zones[i][j]) / ref->meridian_length);
+        row->eif = r->nzones ? e : 0.0;
+    }
+}
+
+/* Least-squares slope of y on x. */
+static double slope(const double *x, const double *y, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++)
+        sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+/* CVODE time at error e, interpolated log-log on the CVODE rows (sorted by
+   decreasing error); NAN outside their range. */
+static double cvode_time_at(const run_row *cv, int n, double e)
+{
+    for (int i = 0; i + 1 < n; i++) {
+        double e0 = cv[i].ep, e1 = cv[i + 1].ep;
+        if (!cv[i].ok || !cv[i + 1].ok) continue;
+        if ((e <= e0 && e >= e1) || (e >= e0 && e <= e1)) {
+            if (e0 == e1) return cv[i].seconds;
+            double w = log(e / e0) / log(e1 / e0);
+            return exp((1 - w) * log(cv[i].seconds) + w * log(cv[i + 1].seconds));
+        }
+    }
+    /* outside the CVODE range: the cheapest CVODE run is already more
+       accurate (or the march is more accurate than every CVODE run) */
+    return NAN;
+}
+
+/* Per-load CPU time of a sweep, from the progress callback. */
+typedef struct {
+    double last, worst, worst_P;
+} sweep_clock;
+
+static int sweep_progress(size_t i, size_t n, double P, int status, const canopy_result *res,
+                          void *user)
+{
+    (void)i, (void)n, (void)status, (void)res;
+    sweep_clock *c = user;
+    double t = cpu_now();
+    if (t - c->last > c->worst) c->worst = t - c->last, c->worst_P = P;
+    c->last = t;
+    return 0;
+}
+
+static void fmt_err(char *buf, size_t n, double e)
+{
+    if (isnan(e))
+        snprintf(buf, n, "zones differ");
+    else
+        snprintf(buf, n, "%.1e", e);
+}
+
+int main(int argc, char **argv)
+{
+    const char *out = NULL, *data = NULL, *dir = "examples/scenes";
+    int max_M = 1000000, quick = 0, profile_loop = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--out") && i + 1 < argc)
+            out = argv[++i];
+        else if (!strcmp(argv[i], "--data") && i + 1 < argc)
+            data = argv[++i];
+        else if (!strcmp(argv[i], "--scenes") && i + 1 < argc)
+            dir = argv[++i];
+        else if (!strcmp(argv[i], "--max-steps") && i + 1 < argc)
+            max_M = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--profile-loop") && i + 1 < argc)
+            profile_loop = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--quick"))
+            quick = 1, max_M = 10000;
+        else {
+            fprintf(stderr,
+                    "usage: %s [--out FILE.md] [--data FILE.dat] [--scenes DIR] [--max-steps M] "
+                    "[--quick]\n",
+                    argv[0]);
+            return 2;
+        }
+    }
+    char err[ERRMSG_LEN], b1[32], b2[32], b3[32], b4[32];
+    if (profile_loop > 0) {
+        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
+        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
+        if (!s) {
+            fprintf(stderr, "work_precision: %s\n", sc ? canopy_scene_errmsg(sc) : err);
+            return 1;
+        }
+        for (int i = 0; i < profile_loop; i++) {
+            canopy_result r;
+            canopy_solver_reset(s);
+            if (canopy_solve(s, 0.3, &r) != CANOPY_SUCCESS) return 1;
+        }
+        canopy_solver_free(s);
+        canopy_scene_free(sc);
+        return 0;
+    }
+    FILE *md = out ? fopen(out, "w") : stdout;
+    FILE *dat = data ? fopen(data, "w") : NULL;
+    if (!md || (data && !dat)) {
+        fprintf(stderr, "work_precision: cannot open %s\n", !md ? out : data);
+        return 1;
+    }
+    if (dat)
+        fprintf(dat, "# work-precision runs of bench/work_precision (relative errors against "
+                     "CVODE at rtol 1e-12)\n"
+                     "# scene: 0 parabolic_hole P=0.3, 1 parabolic_hole P=1.9, 2 elliptic_hole "
+                     "P=0.3, 3 elliptic_apex P=0.3\n"
+                     "# method: 0 CVODE+KINSOL, 1 march (delta = 0.1/M), 2 march (paper: "
+                     "M=1e4, delta1=1e-2, delta2=1e-3)\n"
+                     "# scene method setting cpu_seconds err_p err_lambda_theta0 err_max_Ns "
+                     "err_interfaces runs\n");
+
+    const double rtols[NRTOL] = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
+    int Ms[MAX_M], nM = 0;
+    for (double M = 100; M <= max_M * 1.0001 && nM < MAX_M; M *= quick ? 10.0 : sqrt(10.0))
+        Ms[nM++] = (int)(M + 0.5);
+
+    fprintf(md, "# Performance: CVODE + KINSOL against the paper's marching scheme\n\n");
+    fprintf(md, "Generated by `bench/run.sh` (equivalently `build/bench/work_precision --out "
+                "docs/performance.md --data out/data/work_precision.dat`); the figure "
+                "`out/figures/work_precision.png` comes from `gnuplot plots/work_precision.gp`. "
+                "Do not edit by hand.\n\n");
+    fprintf(md,
+            "Machine: 2 cores (the runs are single-threaded), CPU time from "
+            "`CLOCK_PROCESS_CPUTIME_ID`, each time the median of %d-%d cold solves (one "
+            "solve for runs above %.0f s; a fresh solver per solve, so neither route starts "
+            "from a previous solution). Build type RelWithDebInfo (-O2 -g).\n\n",
+            MIN_RUNS, MAX_RUNS, LONG_RUN);
+    fprintf(md, "Errors are relative: p, lambda_theta0, max N_s; interfaces: max |s - s_ref| / S "
+                "over all zone ends. Reference: CVODE + KINSOL at rtol = 1e-12 (atol = 1e-14), "
+                "cross-checked against ring-down shooting (`solver.direction = ring`) at the same "
+                "tolerance; multiple shooting is not implemented yet, so it is not a third check. "
+                "CVODE runs use atol = rtol / 100. March runs use delta_1 = delta_2 = 0.1 / M so "
+                "that the tolerances stay below the O(1/M) discretisation error.\n\n");
+
+    double speed_min_all = INFINITY;
+    for (size_t k = 0; k < NCASES; k++) {
+        const scene_case *c = &CASES[k];
+        fprintf(md, "## %s, P = %g\n\n", c->name, c->P);
+        fprintf(stderr, "== %s P=%g\n", c->name, c->P);
+        const char *kref[] = {"solver.rtol", "1e-12", "solver.atol", "1e-14", NULL};
+        const char *kring[] = {"solver.rtol",      "1e-12", "solver.atol", "1e-14",
+                               "solver.direction", "ring",  NULL};
+        canopy_scene *sc = load_scene(dir, c->file, kref, err, sizeof err);
+        run_row ref = {0}, ring = {0};
+        if (!sc || timed_solve(sc, c->P, &ref, err, sizeof err) != 0) {
+            fprintf(md, "Skipped: the reference solve fails (%s).\n\n", err);
+            canopy_scene_free(sc);
+            continue;
+        }
+        canopy_scene_free(sc);
+        sc = load_scene(dir, c->file, kring, err, sizeof err);
+        if (sc && timed_solve(sc, c->P, &ring, err, sizeof err) == 0) {
+            errors(&ring, &ref.r);
+            fmt_err(b4, sizeof b4, ring.eif);
+            fprintf(md,
+                    "Reference p = %.12g, lambda_theta0 = %.12g, max N_s = %.12g, %d zone(s). "
+                    "Ring-down shooting at rtol 1e-12 differs by %.1e (p), %.1e (lambda_theta0), "
+                    "%.1e (max N_s), %s (interfaces).\n\n",
+                    ref.r.pressure, ref.r.lambda_theta0, ref.r.max_Ns, ref.r.nzones, ring.ep,
+                    ring.elt, ring.eNs, b4);
+        } else {
+            fprintf(md, "Reference p = %.12g; ring-down cross-check failed: %s.\n\n",
+                    ref.r.pressure, err);
+        }
+        canopy_scene_free(sc);
+
+        run_row cv[NRTOL], mt[MAX_M], mp;
+        memset(cv, 0, sizeof cv), memset(mt, 0, sizeof mt), memset(&mp, 0, sizeof mp);
+        fprintf(md, "| method | setting | CPU s | runs | err p | err lambda_theta0 | err max N_s "
+                    "| err interfaces | shots | steps or rhs |\n");
+        fprintf(md, "|---|---|---|---|---|---|---|---|---|---|\n");
+        for (int i = 0; i < NRTOL; i++) {
+            char rt[32], at[32];
+            snprintf(rt, sizeof rt, "%g", rtols[i]);
+            snprintf(at, sizeof at, "%g", rtols[i] * 1e-2);
+            const char *kv[] = {"solver.rtol", rt, "solver.atol", at, NULL};
+            sc = load_scene(dir, c->file, kv, err, sizeof err);
+            cv[i].setting = rtols[i];
+            cv[i].ok = sc && timed_solve(sc, c->P, &cv[i], err, sizeof err) == 0;
+            canopy_scene_free(sc);
+            if (!cv[i].ok) {
+                fprintf(md, "| CVODE+KINSOL | rtol %g | failed: %s |||||||\n", rtols[i], err);
+                continue;
+            }
+            errors(&cv[i], &ref.r);
+            fmt_err(b4, sizeof b4, cv[i].eif);
+            fprintf(
+                md,
+                "| CVODE+KINSOL%s | rtol %g | %.3g | %d | %.1e | %.1e | %.1e | %s | %ld | %ld |\n",
+                rtols[i] == 1e-8 ? " (default)" : "", rtols[i], cv[i].seconds, cv[i].runs, cv[i].ep,
+                cv[i].elt, cv[i].eNs, b4, cv[i].r.shots, cv[i].r.rhs_evaluations);
+            if (dat)
+                fprintf(dat, "%zu 0 %g %.6e %.6e %.6e %.6e %.6e %d\n", k, rtols[i], cv[i].seconds,
+                        cv[i].ep, cv[i].elt, cv[i].eNs, cv[i].eif, cv[i].runs);
+        }
+        for (int i = 0; i <= nM; i++) {
+            int paper = i == nM, M = paper ? 10000 : Ms[i];
+            char ms[32], d1[32], d2[32];
+            snprintf(ms, sizeof ms, "%d", M);
+            snprintf(d1, sizeof d1, "%g", paper ? 1e-2 : 0.1 / M);
+            snprintf(d2, sizeof d2, "%g", paper ? 1e-3 : 0.1 / M);
+            const char *kv[] = {"solver.method",
+                                "march",
+                                "solver.march_steps",
+                                ms,
+                                "solver.march_delta1",
+                                d1,
+                                "solver.march_delta2",
+                                d2,
+                                "solver.apex_eps_phi",
+                                "0.07",
+                                NULL};
+            run_row *row = paper ? &mp : &mt[i];
+            sc = load_scene(dir, c->file, kv, err, sizeof err);
+            row->setting = M;
+            fprintf(stderr, "   march M=%d%s\n", M, paper ? " (paper)" : "");
+            row->ok = sc && timed_solve(sc, c->P, row, err, sizeof err) == 0;
+            canopy_scene_free(sc);
+            if (!row->ok) {
+                fprintf(md, "| march%s | M %d | failed: %s |||||||\n", paper ? " (paper)" : "", M,
+                        err);
+                continue;
+            }
+            errors(row, &ref.r);
+            fmt_err(b4, sizeof b4, row->eif);
+            double tc = cvode_time_at(cv, NRTOL, row->ep);
+            if (!isnan(tc) && !paper) speed_min_all = fmin(speed_min_all, row->seconds / tc);
+            snprintf(b1, sizeof b1, "%s", paper ? "M 10000, d1 1e-2, d2 1e-3" : "");
+            if (!paper) snprintf(b1, sizeof b1, "M %d, d %.0e", M, 0.1 / M);
+            snprintf(b2, sizeof b2, "%.1e", row->ep);
+            snprintf(b3, sizeof b3, "%s", "");
+            fprintf(md, "| march%s | %s | %.3g | %d | %s | %.1e | %.1e | %s | %ld | %ld |\n",
+                    paper ? " (paper)" : "", b1, row->seconds, row->runs, b2, row->elt, row->eNs,
+                    b4, row->r.shots, row->r.rhs_evaluations);
+            if (dat)
+                fprintf(dat, "%zu %d %d %.6e %.6e %.6e %.6e %.6e %d\n", k, paper ? 2 : 1, M,
+                        row->seconds, row->ep, row->elt, row->eNs, row->eif, row->runs);
+        }
+        if (dat) fprintf(dat, "\n");
+        /* summary: speed ratios and fitted slopes */
+        fprintf(md, "\n");
+        double x[MAX_M + NRTOL], y[MAX_M + NRTOL];
+        int n = 0;
+        for (int i = 0; i < NRTOL; i++)
+            if (cv[i].ok && cv[i].ep > 1e-13)
+                x[n] = log(1.0 / cv[i].ep), y[n] = log(cv[i].seconds), n++;
+        double s_cv_err = n >= 2 ? slope(x, y, n) : NAN;
+        n = 0;
+        for (int i = 0; i < NRTOL; i++)
+            if (cv[i].ok) x[n] = log(1.0 / cv[i].setting), y[n] = log(cv[i].seconds), n++;
+        double s_cv_tol = n >= 2 ? slope(x, y, n) : NAN;
+        n = 0;
+        for (int i = 0; i < nM; i++)
+            if (mt[i].ok && mt[i].ep > 0)
+                x[n] = log(1.0 / mt[i].ep), y[n] = log(mt[i].seconds), n++;
+        double s_m_err = n >= 2 ? slope(x, y, n) : NAN;
+        n = 0;
+        for (int i = 0; i < nM; i++)
+            if (mt[i].ok && mt[i].ep > 0) x[n] = log(mt[i].setting), y[n] = log(mt[i].ep), n++;
+        double s_m_order = n >= 2 ? -slope(x, y, n) : NAN;
+        fprintf(md, "| summary | value |\n|---|---|\n");
+        fprintf(md, "| CVODE: d log(time) / d log(1/err p) | %.2f |\n", s_cv_err);
+        fprintf(md, "| CVODE: d log(time) / d log(1/rtol) | %.2f |\n", s_cv_tol);
+        fprintf(md, "| march: d log(time) / d log(1/err p) | %.2f |\n", s_m_err);
+        fprintf(md, "| march: observed order in M, -d log(err p) / d log M | %.2f |\n", s_m_order);
+        double rmin = INFINITY, rmax = 0;
+        for (int i = 0; i < nM; i++) {
+            if (!mt[i].ok) continue;
+            double tc = cvode_time_at(cv, NRTOL, mt[i].ep);
+            if (isnan(tc)) continue;
+            rmin = fmin(rmin, mt[i].seconds / tc), rmax = fmax(rmax, mt[i].seconds / tc);
+        }
+        if (rmax > 0)
+            fprintf(md,
+                    "| march time / CVODE time at equal err p (min, max over the M whose error is "
+                    "within the CVODE range) | %.0f, %.0f |\n",
+                    rmin, rmax);
+        else
+            fprintf(md, "| march time / CVODE time at equal err p | no march run reaches the "
+                        "CVODE error range |\n");
+        if (mp.ok && cv[5].ok)
+            fprintf(md,
+                    "| paper settings against default rtol 1e-8: time ratio, err p | %.0f, %.1e "
+                    "vs %.1e |\n",
+                    mp.seconds / cv[5].seconds, mp.ep, cv[5].ep);
+        fprintf(md, "\n");
+    }
+    fprintf(md,
+            "Smallest march / CVODE time ratio at equal error in p over all hole scenes: "
+            "%.0f.\n\n",
+            speed_min_all);
+
+    /* sweeps on parabolic_hole: cost per load and growth with the number of loads */
+    fprintf(md, "## Load sweeps on parabolic_hole (canopy_sweep, default rtol 1e-8)\n\n");
+    fprintf(md, "| loads (uniform 0.05 ... 2.5) | CPU s | CPU s per load | slowest load: P, "
+                "CPU s | CPU s per load without the slowest | failed loads |\n");
+    fprintf(md, "|---|---|---|---|---|---|\n");
+    const int ns[] = {10, 30, 100, 300};
+    double lx[4], ly[4], lz[4];
+    int nl = 0;
+    for (int j = 0; j < 4; j++) {
+        int n = ns[j];
+        double *loads = malloc((size_t)n * sizeof *loads);
+        int *status = malloc((size_t)n * sizeof *status);
+        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
+        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
+        if (!loads || !status || !s) {
+            fprintf(md, "| %d | failed |||\n", n);
+        } else {
+            for (int i = 0; i < n; i++)
+                loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
+            double t0 = cpu_now();
+            sweep_clock clk = {t0, 0.0, 0.0};
+            canopy_sweep(s, loads, (size_t)n, NULL, status, sweep_progress, &clk);
+            double t = cpu_now() - t0;
+            int bad = 0;
+            for (int i = 0; i < n; i++)
+                bad += status[i] != CANOPY_SUCCESS;
+            fprintf(md, "| %d | %.3g | %.3g | %.3g, %.3g | %.3g | %d |\n", n, t, t / n, clk.worst_P,
+                    clk.worst, (t - clk.worst) / (n - 1), bad);
+            lx[nl] = log((double)n), ly[nl] = log(t), lz[nl] = log(t - clk.worst), nl++;
+        }
+        free_solver(s);
+        canopy_scene_free(sc);
+        free(loads), free(status);
+    }
+    fprintf(md,
+            "\nFitted d log(time) / d log(number of loads): %.2f; without the slowest load: "
+            "%.2f.\n\n",
+            slope(lx, ly, nl), slope(lx, lz, nl));
+    {
+        const int n = 100;
+        double loads[100];
+        int status[100];
+        const char *kv[] = {"solver.method", "march", NULL};
+        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", kv, err, sizeof err);
+        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
+        if (s) {
+            for (int i = 0; i < n; i++)
+                loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
+            double t0 = cpu_now();
+            canopy_sweep(s, loads, (size_t)n, NULL, status, NULL, NULL);
+            double t = cpu_now() - t0;
+            int bad = 0;
+            for (int i = 0; i < n; i++)
+                bad += status[i] != CANOPY_SUCCESS;
+            fprintf(md,
+                    "The same 100-load sweep with the march at the paper's settings: %.3g s, "
+                    "%.3g s per load, %d failed loads.\n\n",
+                    t, t / n, bad);
+        }
+        free_solver(s);
+        canopy_scene_free(sc);
+    }
+    fprintf(md,
+            "## Notes\n\n"
+            "* The march is first order in M (an explicit one-step scheme in phibar, rbar and I); "
+            "with delta_1 = delta_2 = 0.1 / M its cost grows like M times the number of shots, "
+            "and the number of shots grows slowly with the tighter deltas (bisection).\n"
+            "* The march's max N_s can stay wrong by percents at every M when the maximum sits at "
+            "the ring E: there N_s = (P - I) / (2 pi r sin phibar) is 0/0 (formulation.md, "
+            "section 1).\n"
+            "* elliptic_apex has no CVODE reference yet (apex unsupported on that route), so it "
+            "has no rows. The march's no-hole variant (Section 4.4) runs, but conditions (49) do "
+            "not determine p: both say that the vertex of the apex parabola is on the axis, and "
+            "the first guess p = P / (pi r0^2) already meets them; the isotropy defect at Q is "
+            "reported in residual_norm (about 1.5 at the paper's settings).\n"
+            "* The first load of a CVODE sweep after the cold start can be slow: see the slowest "
+            "load column (continuation in P at HEAD).\n\n");
+    if (out) fclose(md);
+    if (dat) fclose(dat);
+    return 0;
+}

@@ -1,0 +1,285 @@
+#!/usr/bin/env bash
+# The paper's figures: runs canopy on every scene, writes the data tables to
+# OUTDIR/data/*.dat and draws OUTDIR/figures/fig03.png ... fig14.png with the
+# gnuplot scripts next to this file (plots/figNN.gp).
+#
+#   plots/paper.sh CANOPY OUTDIR
+#
+#   CANOPY   the canopy executable (build/canopy)
+#   OUTDIR   where data/ and figures/ go (the repository's out/ by default
+#            through examples/paper.sh and the `figures` CMake target)
+#
+# Environment:
+#   FORMAT=png|svg|pdf   figure format (png: pngcairo, the default)
+#   FAST=1               coarser sweeps and short time limits (the figure test);
+#                        every figure is still drawn
+#   JOBS=N               canopy runs in parallel (default: number of CPUs)
+#   CANOPY_TIMEOUT=S     seconds one solve may take before it is abandoned
+#                        (default 120, FAST 15)
+#   SWEEP_TIMEOUT=S      the same for one sweep (default 600, FAST 60)
+#
+# plots/work_precision.gp (issue #6) is drawn too when its data
+# out/data/work_precision.dat (bench/run.sh) is there and OUTDIR is named out
+# (that script reads and writes fixed paths under out/).
+#
+# A load or scene canopy cannot solve yet (exit 3, or 2 for an unsupported
+# scene) costs a warning, not the pipeline: the converged rows of a sweep are
+# kept, a missing profile leaves an empty panel saying so, and the warnings are
+# repeated at the end and kept in OUTDIR/data/warnings.txt. Exit status: 0 when
+# every figure was drawn (even with warnings), 1 on a usage error, 2 when a
+# figure script failed.
+set -uo pipefail
+
+usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0" >&2; exit 1; }
+[ $# -eq 2 ] || usage
+canopy=$1
+out=$2
+case $canopy in /*) ;; *) canopy=$PWD/$canopy ;; esac
+[ -x "$canopy" ] || { echo "paper.sh: $canopy is not an executable" >&2; exit 1; }
+command -v gnuplot >/dev/null || { echo "paper.sh: gnuplot not found (bash .ci/deps.sh)" >&2; exit 1; }
+
+plots=$(cd "$(dirname "$0")" && pwd)
+scenes=$(cd "$plots/../examples/scenes" && pwd)
+mkdir -p "$out/data" "$out/figures" || exit 1
+out=$(cd "$out" && pwd)
+data=$out/data
+figs=$out/figures
+
+FORMAT=${FORMAT:-png}
+case $FORMAT in png | svg | pdf) ;; *) echo "paper.sh: FORMAT must be png, svg or pdf" >&2; exit 1 ;; esac
+FAST=${FAST:-0}
+JOBS=${JOBS:-$(nproc 2>/dev/null || echo 2)}
+# Loads of the sweeps (Figs. 7, 10): [P_sweep, P_max] in one ascending sweep of
+# sweep_n loads (dense sweeps are cheaper: the continuation takes no substeps);
+# [P_mid, P_sweep) in one descending sweep of mid_n loads (continued from
+# P_sweep, which reaches lower loads than an ascending start); [P_min, P_mid)
+# load by load from the top down, stopping at the first failure (these loads
+# need the multiple shooting that is being added to canopy). Each onset or
+# disappearance of a wrinkle zone is then refined by refine_n more loads.
+P_min=0.01
+P_mid=0.05
+P_sweep=0.1
+P_max=2.5
+if [ "$FAST" = 1 ]; then
+    CANOPY_TIMEOUT=${CANOPY_TIMEOUT:-15}
+    SWEEP_TIMEOUT=${SWEEP_TIMEOUT:-60}
+    sweep_n=120 mid_n=0 low_n=0 refine_n=8
+else
+    CANOPY_TIMEOUT=${CANOPY_TIMEOUT:-120}
+    SWEEP_TIMEOUT=${SWEEP_TIMEOUT:-600}
+    sweep_n=200 mid_n=30 low_n=16 refine_n=25
+fi
+ncr_list="-0.05 -0.01 -0.03 0" # the slowest first
+
+warnings=$data/warnings.txt
+: >"$warnings"
+t_start=$(date +%s)
+
+say() { echo "paper.sh: $*" >&2; }
+warn() {
+    echo "paper.sh: warning: $*" >&2
+    echo "$*" >>"$warnings"
+}
+
+# run LABEL canopy-args...: one canopy run under the time limit; warns on
+# failure. Returns canopy's status (124 when the time limit stopped it).
+run() {
+    local label=$1 rc err=$data/.err.$BASHPID
+    shift
+    local limit=$CANOPY_TIMEOUT
+    [ "$1" = sweep ] && limit=$SWEEP_TIMEOUT
+    timeout "$limit" "$canopy" "$@" 2>"$err"
+    rc=$?
+    if [ $rc -ne 0 ]; then
+        local why
+        case $rc in
+        124) why="stopped after $limit s" ;;
+        2) why="not supported: $(tail -n 1 "$err" | sed 's/^canopy: //')" ;;
+        *) why="exit $rc: $(tail -n 1 "$err" | sed 's/^canopy: //' | cut -c1-160)" ;;
+        esac
+        warn "$label: $why"
+    fi
+    rm -f "$err"
+    return $rc
+}
+
+# Background jobs, at most JOBS at a time.
+spawn() {
+    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done
+    "$@" &
+}
+
+# profile NAME SCENE P [--set k=v]...: the meridian at load P -> data/NAME.dat
+profile() {
+    local name=$1 scene=$2 P=$3
+    shift 3
+    rm -f "$data/$name.dat"
+    say "solve $scene P=$P $*"
+    run "$name ($scene, P=$P $*)" solve "$scenes/$scene.ini" --set load.P="$P" "$@" \
+        --quiet --profile "$data/$name.dat" >/dev/null || return
+    # A sanity check of the deformed meridian: |dz̄| <= |ds̄| = λ_s ds, so a
+    # step of z̄ much longer than the step of s means a broken profile.
+    local jumps
+    jumps=$(awk '!/^#/ && NF { if (n++) { ds = $1 - s; dz = $4 - z; if (dz * dz > 2.25 * ds * ds + 1e-20) j++ }
+        s = $1; z = $4 } END { print j + 0 }' "$data/$name.dat")
+    [ "$jumps" -eq 0 ] || warn "$name: the profile's zbar jumps at $jumps rows (|dzbar| > 1.5 ds): solver bug, drawn as is"
+}
+
+# merge OUT FILE...: one sweep table from several (rows sorted by P, one row a
+# load; the header with the most zone columns, shorter rows padded with nan;
+# '# failed' lines of loads no file solved are kept).
+merge() {
+    local dest=$1
+    shift
+    awk '
+        FNR == 1 && /^# P / { if (NF > hn) { hn = NF; header = $0 }; next }
+        /^# failed P=/ { p = substr($3, 3); failed[p + 0] = $0; next }
+        /^#/ || NF == 0 { next }
+        { row[$1 + 0] = $0; nf[$1 + 0] = NF; if (NF > width) width = NF }
+        END {
+            print header
+            for (p in failed) if (!(p in row)) print failed[p]
+            for (p in row) {
+                line = row[p]
+                for (k = nf[p]; k < hn - 1; k++) line = line " nan"
+                print line
+            }
+        }' "$@" | { read -r h; echo "$h"; sort -g -k1,1; } >"$dest.tmp.$$" && mv "$dest.tmp.$$" "$dest"
+}
+
+# critical_loads FILE: loads between consecutive converged rows of a sweep where
+# a wrinkle zone appears or vanishes, as "Pa Pb" lines.
+brackets() {
+    awk '!/^#/ && NF { w = ($4 > 0); if (n++ && w != pw) print pp, $1; pw = w; pp = $1 }' "$1"
+}
+
+# sweep NAME SCENE [--set k=v]...: data/NAME.dat, the load sweep P_min..P_max.
+sweep() {
+    local name=$1 scene=$2
+    shift 2
+    local parts=() dest=$data/$name.dat tmp=$data/.$name
+    rm -f "$dest" "$tmp".*
+    say "sweep $scene $* (${sweep_n} loads $P_sweep..$P_max)"
+    run "$name: sweep $P_sweep..$P_max" sweep "$scenes/$scene.ini" "$@" \
+        --loads "$P_sweep:$P_max:$sweep_n" --log --quiet --out "$tmp.main"
+    [ -s "$tmp.main" ] && parts+=("$tmp.main")
+    if [ "$mid_n" -gt 0 ]; then
+        say "sweep $scene $* ($mid_n loads $P_sweep..$P_mid, descending)"
+        run "$name: sweep $P_sweep..$P_mid" sweep "$scenes/$scene.ini" "$@" \
+            --loads "$P_sweep:$P_mid:$mid_n" --log --quiet --out "$tmp.mid"
+        [ -s "$tmp.mid" ] && parts+=("$tmp.mid")
+    fi
+    local i=0 P
+    for P in $(awk -v a="$P_min" -v b="$P_mid" -v n="$low_n" \
+        'BEGIN { for (i = n - 1; i >= 0; i--) printf "%.6g\n", a * exp(log(b / a) * i / n) }'); do
+        i=$((i + 1))
+        if run "$name: load P=$P" sweep "$scenes/$scene.ini" "$@" --loads "$P:$P:1" \
+            --quiet --out "$tmp.low$i"; then
+            parts+=("$tmp.low$i")
+        else
+            [ -s "$tmp.low$i" ] && parts+=("$tmp.low$i")
+            warn "$name: loads below P=$P left out"
+            break
+        fi
+    done
+    [ ${#parts[@]} -gt 0 ] || { warn "$name: no load converged"; return; }
+    merge "$dest" "${parts[@]}"
+    # Refine where a wrinkle zone appears or vanishes: at the critical loads of
+    # `canopy critical` when this canopy has it, else inside the brackets the
+    # sweep shows.
+    local lo hi k=0 pc
+    local crit=()
+    if "$canopy" critical --help >/dev/null 2>&1; then
+        local json
+        json=$(timeout "$CANOPY_TIMEOUT" "$canopy" critical "$scenes/$scene.ini" "$@" \
+            --loads "$P_min:$P_max" --json 2>/dev/null)
+        for pc in $(printf '%s\n' "$json" | grep -oE '[0-9]+\.?[0-9]*([eE][-+]?[0-9]+)?' |
+            awk -v a="$P_min" -v b="$P_max" '$1 > a && $1 < b'); do
+            crit+=("$(awk -v p="$pc" 'BEGIN { printf "%.9g %.9g", p * 0.98, p * 1.02 }')")
+        done
+    fi
+    if [ ${#crit[@]} -eq 0 ]; then
+        while read -r lo hi; do crit+=("$lo $hi"); done < <(brackets "$dest")
+    fi
+    parts=("$dest")
+    for pc in "${crit[@]}"; do
+        read -r lo hi <<<"$pc"
+        k=$((k + 1))
+        run "$name: refinement $lo..$hi" sweep "$scenes/$scene.ini" "$@" \
+            --loads "$lo:$hi:$refine_n" --quiet --out "$tmp.ref$k"
+        [ -s "$tmp.ref$k" ] && parts+=("$tmp.ref$k")
+    done
+    [ ${#parts[@]} -gt 1 ] && merge "$dest" "${parts[@]}"
+    rm -f "$tmp".*
+    say "sweep $scene $* done: $(grep -vc '^#' "$dest") loads"
+}
+
+# Fig. 3: R(p_trial) of the ideal elliptic canopy with a hole at P = 0.1, around
+# the pressure the solver finds, and r_0, r_E of eq. (33) from the profile.
+fig03() {
+    local P=0.1 p
+    rm -f "$data/fig03_reaction.dat" "$data/fig03_geometry.dat"
+    profile fig03_profile elliptic_hole $P || return
+    p=$(timeout "$CANOPY_TIMEOUT" "$canopy" solve "$scenes/elliptic_hole.ini" --set load.P=$P --json 2>/dev/null |
+        awk -F'[:,]' '/"pressure"/ { print $2 + 0 }')
+    [ -n "$p" ] || { warn "fig03: no pressure at P=$P"; return; }
+    run "fig03: reaction" reaction "$scenes/elliptic_hole.ini" --set load.P=$P \
+        --pressures "$(awk -v p="$p" 'BEGIN { printf "%.6g:%.6g", 0.8 * p, 1.8 * p }'):7" \
+        --out "$data/fig03_reaction.dat"
+    awk -v P=$P '!/^#/ && NF { if (!n++) r0 = $3; rE = $3 }
+        END { print "# P r_0 r_E"; print P, r0, rE }' "$data/fig03_profile.dat" \
+        >"$data/fig03_geometry.dat.tmp" && mv "$data/fig03_geometry.dat.tmp" "$data/fig03_geometry.dat"
+}
+
+say "canopy: $canopy, data: $data, figures: $figs ($FORMAT), FAST=$FAST, JOBS=$JOBS"
+# The long runs first.
+for ncr in $ncr_list; do spawn sweep "sweep_parabolic_Ncr$ncr" parabolic_hole --set material.N_cr="$ncr"; done
+spawn fig03 # (fast; waits for nothing)
+# Figs. 6, 8, 9: parabolic canopy with a hole.
+spawn profile parabolic_P0.4_Ncr0 parabolic_hole 0.4
+spawn profile parabolic_P0.4_Ncr-0.05 parabolic_hole 0.4 --set material.N_cr=-0.05
+for P in 0.01 0.3 1.9; do spawn profile "parabolic_P${P}_Ncr0" parabolic_hole "$P"; done
+# Figs. 11, 12: nearly ideal elliptic canopy without a hole.
+for P in 0.1 0.3 0.4; do spawn profile "apex_P${P}" elliptic_apex "$P"; done
+# Figs. 13, 14: elliptic canopy with a hole at P = 0.3.
+spawn profile elliptic_P0.3 elliptic_hole 0.3
+spawn profile elliptic_nonuniform_P0.3 elliptic_hole_nonuniform 0.3
+spawn profile elliptic_orthotropic_P0.3 elliptic_hole_orthotropic 0.3
+wait
+rm -f "$data"/*.tmp.* "$data"/.err.* 2>/dev/null
+t_data=$(date +%s)
+say "data done in $((t_data - t_start)) s"
+
+status=0
+draw() { # draw SCRIPT OUTPUT
+    say "gnuplot $(basename "$1") -> $(basename "$2")"
+    if ! gnuplot -e "plotdir='$plots'; datadir='$data'; outfile='$2'; fmt='$FORMAT'" "$1"; then
+        echo "paper.sh: error: $1 failed" >&2
+        status=2
+    fi
+}
+for n in 03 06 07 08 09 10 11 12 13 14; do
+    rm -f "$figs/fig$n.$FORMAT"
+    draw "$plots/fig$n.gp" "$figs/fig$n.$FORMAT"
+done
+if [ -f "$plots/work_precision.gp" ]; then
+    wp=$data/work_precision.dat
+    if [ -s "$wp" ] && [ "$(basename "$out")" = out ]; then
+        # That script reads out/data/work_precision.dat and writes
+        # out/figures/work_precision.png relative to its working directory.
+        say "gnuplot work_precision.gp -> work_precision.png"
+        (cd "$(dirname "$out")" && gnuplot "$plots/work_precision.gp") ||
+            { echo "paper.sh: error: $plots/work_precision.gp failed" >&2; status=2; }
+    elif [ -s "$wp" ]; then
+        warn "work_precision: plots/work_precision.gp writes under out/, not run for OUTDIR $out"
+    else
+        warn "work_precision: no data ($wp); plots/work_precision.gp not run"
+    fi
+fi
+
+say "figures done in $(($(date +%s) - t_data)) s (total $(($(date +%s) - t_start)) s)"
+if [ -s "$warnings" ]; then
+    say "$(wc -l <"$warnings") warning(s), kept in $warnings:"
+    sed 's/^/  /' "$warnings" >&2
+fi
+exit $status

@@ -1,0 +1,374 @@
+/*
+ * Multiple shooting for the loads where single shooting is hopelessly
+ * ill-conditioned (formulation.md section 3): at small P the upper taut zone
+ * carries a tiny N_s, and the linearised meridian equations grow like
+ * exp(int kappa ds) with kappa ~ sqrt(E h / (r N_s)) = sqrt(E h / F).
+ *
+ * Nodes s_0 = 0 < s_1 < ... < s_n = S split the meridian so that no segment
+ * grows by more than exp(BUDGET). The unknowns are (lambda_theta0, p) at C,
+ * as in single shooting, and (rb, phb, F, p) at each interior node: p is a
+ * state with dp/ds = 0, so that every residual couples two neighbouring
+ * blocks only and the Jacobian is banded (mu = ml = 5). The residuals are the
+ * continuity of (rb, phb, F, p) at the interior nodes and the ring
+ * conditions (22), (24) at E. Each segment is integrated from its node state
+ * by the same CVODE integrator, and its sensitivities give its block of the
+ * Jacobian directly.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MU 5
+#define ML 5
+/* Growth exponent int kappa ds allowed per segment, and the limits of the
+   automatic node count. */
+#define BUDGET 2.0
+#define MIN_SEGMENTS 4
+#define MAX_SEGMENTS 4000
+/* Points at which the held solution is sampled to place nodes. */
+#define PLACE_POINTS 2001
+
+static int nunknowns(int nseg)
+{
+    return 2 + 4 * (nseg - 1);
+}
+
+/* Offset of the block of interior node k (1 <= k < nseg) in u. */
+static int block(int k)
+{
+    return 2 + 4 * (k - 1);
+}
+
+/* Start state of segment k and its pressure; zbar starts at zb (it enters no
+   equation). Returns -1 when lambda_theta0 puts the skirt outside the cords. */
+static int segment_start(const canopy_solver *S, const double *u, int k, double P, double zb,
+                         double *y0, double *dy0, double *p)
+{
+    if (k == 0) {
+        *p = u[1];
+        return skirt_state(S, P, u[0], y0, dy0);
+    }
+    const double *b = u + block(k);
+    y0[Y_RB] = b[0], y0[Y_ZB] = zb, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
+    *p = b[3];
+    return 0;
+}
+
+static int system_ms(void *user, const double *u, double *f, double *jac)
+{
+    canopy_solver *S = user;
+    const multishoot *ms = &S->ms;
+    const int n = ms->nseg, N = nunknowns(n);
+    const double P = S->cur_P, rE = S->geo.rE;
+    double y0[NY], dy0[3], y[NYS], p;
+    if (jac) memset(jac, 0, (size_t)N * (MU + ML + 1) * sizeof *jac);
+    for (int k = 0; k < n; k++) {
+        if (segment_start(S, u, k, P, 0.0, y0, dy0, &p) != 0)
+            return set_error(S->shot_err, CANOPY_EINTEGRATE,
+                             "lambda_theta0 = %.6g puts the skirt outside the cords", u[0]);
+        int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, NULL, 0, NULL, NULL,
+                                  S->shot_err);
+        if (st != CANOPY_SUCCESS) return st;
+        const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
+        const double e[3] = {y[Y_RB], y[Y_PHB], y[Y_F]};
+        /* d e / d (start unknowns): columns and their derivatives */
+        int c0 = k == 0 ? 0 : block(k), nc = k == 0 ? 2 : 4;
+        double de[3][4];
+        for (int i = 0; i < 3; i++) {
+            if (k == 0) {
+                de[i][0] = Phi[3 * i] * dy0[0] + Phi[3 * i + 1] * dy0[1] + Phi[3 * i + 2] * dy0[2];
+                de[i][1] = psi[i];
+            } else {
+                de[i][0] = Phi[3 * i], de[i][1] = Phi[3 * i + 1], de[i][2] = Phi[3 * i + 2];
+                de[i][3] = psi[i];
+            }
+        }
+        int pcol = k == 0 ? 1 : c0 + 3; /* column of this segment's p */
+        if (k < n - 1) {
+            int r = 4 * k, nb = block(k + 1);
+            for (int i = 0; i < 3; i++)
+                f[r + i] = e[i] - u[nb + i];
+            f[r + 3] = p - u[nb + 3];
+            if (!jac) continue;
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < nc; j++)
+                    BAND_AT(jac, MU, ML, r + i, c0 + j) = de[i][j];
+            BAND_AT(jac, MU, ML, r + 3, pcol) = 1.0;
+            for (int i = 0; i < 4; i++)
+                BAND_AT(jac, MU, ML, r + i, nb + i) = -1.0;
+        } else {
+            /* the ring conditions, as in single shooting (shot in shoot.c) */
+            int r = 4 * (n - 1);
+            double kk = 2.0 * M_PI / P, sn = sin(e[1]), cs = cos(e[1]);
+            f[r] = e[0] / rE - 1.0;
+            f[r + 1] = kk * e[2] * sn;
+            if (!jac) continue;
+            for (int j = 0; j < nc; j++) {
+                BAND_AT(jac, MU, ML, r, c0 + j) = de[0][j] / rE;
+                BAND_AT(jac, MU, ML, r + 1, c0 + j) = kk * (de[2][j] * sn + e[2] * cs * de[1][j]);
+            }
+        }
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* ---- node placement ---------------------------------------------------------- */
+
+typedef struct {
+    double *s, *F;
+    size_t n, cap;
+} F_samples;
+
+static int collect_F(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    F_samples *a = user;
+    if (a->n > 0 && s <= a->s[a->n - 1]) return 0; /* interface rows repeat s */
+    if (a->n == a->cap) return 1;
+    a->s[a->n] = s;
+    a->F[a->n] = y[Y_F];
+    a->n++;
+    return 0;
+}
+
+/* Small-strain stiffness that sets the growth rate kappa = sqrt(E / F). */
+static double stiffness(const material *m)
+{
+    return m->model == MAT_NEO_HOOKE ? 6.0 * m->Ch : fmax(m->Es, m->Et);
+}
+
+/* Nodes at equal increments of int kappa ds over the held solution; nseg is
+   solver.nodes when set, else the budget decides. */
+static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *worst)
+{
+    /* the outputs plus a row at each zone interface */
+    size_t cap = PLACE_POINTS + (size_t)S->set.max_events + 1;
+    double *pts = malloc(PLACE_POINTS * sizeof *pts);
+    F_samples a = {malloc(cap * sizeof(double)), malloc(cap * sizeof(double)), 0, cap};
+    double *cum = malloc(cap * sizeof *cum);
+    int st = CANOPY_SUCCESS;
+    if (!pts || !a.s || !a.F || !cum) {
+        st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        goto done;
+    }
+    for (int i = 0; i < PLACE_POINTS; i++)
+        pts[i] = S->geo.S * i / (PLACE_POINTS - 1.0);
+    int down = S->set.direction;
+    S->set.direction = SHOOT_SKIRT; /* sample in order of s */
+    st = solution_sample(S, pts, PLACE_POINTS, collect_F, &a, NULL);
+    S->set.direction = down;
+    if (st != CANOPY_SUCCESS) goto done;
+    double E = stiffness(&S->mat);
+    cum[0] = 0.0;
+    for (size_t i = 1; i < a.n; i++) {
+        double k0 = sqrt(E / fmax(a.F[i - 1], 1e-300)), k1 = sqrt(E / fmax(a.F[i], 1e-300));
+        cum[i] = cum[i - 1] + 0.5 * (k0 + k1) * (a.s[i] - a.s[i - 1]);
+    }
+    double total = cum[a.n - 1];
+    /* the growth over the current segments, if any, to decide on re-placing */
+    *worst = 0.0;
+    for (int k = 0; S->ms_active && k < S->ms.nseg; k++) {
+        size_t i0 = 0, i1 = 0;
+        while (i0 + 1 < a.n && a.s[i0] < S->ms.s[k])
+            i0++;
+        while (i1 + 1 < a.n && a.s[i1] < S->ms.s[k + 1])
+            i1++;
+        *worst = fmax(*worst, cum[i1] - cum[i0]);
+    }
+    int n = S->set.nodes > 0 ? S->set.nodes : (int)ceil(total / BUDGET);
+    if (n < MIN_SEGMENTS) n = MIN_SEGMENTS;
+    if (n > MAX_SEGMENTS) n = MAX_SEGMENTS;
+    double *s = malloc((size_t)(n + 1) * sizeof *s);
+    if (!s) {
+        st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        goto done;
+    }
+    s[0] = 0.0, s[n] = S->geo.S;
+    size_t i = 0;
+    for (int k = 1; k < n; k++) {
+        double target = total * k / n;
+        while (i + 2 < a.n && cum[i + 1] < target)
+            i++;
+        double w = (target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300);
+        s[k] = a.s[i] + fmin(fmax(w, 0.0), 1.0) * (a.s[i + 1] - a.s[i]);
+    }
+    *nodes = s;
+    *nseg = n;
+done:
+    free(pts), free(a.s), free(a.F), free(cum);
+    return st;
+}
+
+/* ---- set-up from the held solution ------------------------------------------- */
+
+typedef struct {
+    double *u;
+    const double *nodes;
+    int k, nseg;
+} node_acc;
+
+/* Keeps the states at the nodes; interface rows come through here too. */
+static int collect_nodes(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    node_acc *a = user;
+    if (a->k >= a->nseg || s != a->nodes[a->k]) return 0;
+    double *b = a->u + block(a->k);
+    b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F];
+    a->k++;
+    return 0;
+}
+
+/* Builds the layout for the given nodes and fills u by sampling the held
+   solution (single or multiple shooting) at them. */
+static int build(canopy_solver *S, double *nodes, int nseg)
+{
+    int N = nunknowns(nseg);
+    double *u = malloc((size_t)N * sizeof *u), *up = malloc((size_t)N * sizeof *up);
+    newton *nw = NULL;
+    int st = CANOPY_SUCCESS;
+    if (!u || !up) {
+        st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        goto fail;
+    }
+    u[0] = S->u[0], u[1] = S->u[1];
+    for (int k = 1; k < nseg; k++)
+        u[block(k) + 3] = S->u[1];
+    if (nseg > 1) {
+        node_acc a = {u, nodes, 1, nseg};
+        int down = S->set.direction;
+        S->set.direction = SHOOT_SKIRT;
+        st = solution_sample(S, nodes + 1, (size_t)(nseg - 1), collect_nodes, &a, NULL);
+        S->set.direction = down;
+        if (st != CANOPY_SUCCESS) goto fail;
+    }
+    if (S->ms.nw && S->ms.nseg == nseg) {
+        nw = S->ms.nw;
+        S->ms.nw = NULL;
+    } else if (!(nw = newton_alloc(N, MU, ML, S->errmsg))) {
+        st = CANOPY_ESUNDIALS;
+        goto fail;
+    }
+    ms_free(&S->ms);
+    S->ms.nseg = nseg;
+    S->ms.s = nodes;
+    S->ms.u = u;
+    S->ms.u_prev = up;
+    S->ms.P = S->P;
+    S->ms.have_prev = 0;
+    S->ms.nw = nw;
+    S->ms_active = 1;
+    return CANOPY_SUCCESS;
+fail:
+    free(u), free(up), free(nodes);
+    return st;
+}
+
+int ms_start(canopy_solver *S)
+{
+    double *nodes, worst;
+    int nseg;
+    S->ms_active = 0;
+    int st = place_nodes(S, &nodes, &nseg, &worst);
+    return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+}
+
+int ms_adapt(canopy_solver *S)
+{
+    double *nodes, worst;
+    int nseg;
+    int st = place_nodes(S, &nodes, &nseg, &worst);
+    if (st != CANOPY_SUCCESS) return st;
+    /* keep the layout (and the secant predictor) while it still fits */
+    if (worst <= 1.5 * BUDGET && 2 * nseg >= S->ms.nseg && S->set.nodes == 0) {
+        free(nodes);
+        return CANOPY_SUCCESS;
+    }
+    if (S->set.nodes > 0 && nseg == S->ms.nseg) {
+        free(nodes);
+        return CANOPY_SUCCESS;
+    }
+    return build(S, nodes, nseg);
+}
+
+/* ---- solving ------------------------------------------------------------------- */
+
+int ms_solve_at(canopy_solver *S, double P)
+{
+    multishoot *ms = &S->ms;
+    int n = ms->nseg, N = nunknowns(n), iters = 0;
+    double *u = malloc((size_t)N * sizeof *u), *us = malloc((size_t)N * sizeof *us);
+    double *fs = malloc((size_t)N * sizeof *fs), fnorm;
+    if (!u || !us || !fs) {
+        free(u), free(us), free(fs);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    /* secant prediction along the last two solutions of this layout */
+    double w = ms->have_prev && ms->P != ms->P_prev ? (P - ms->P) / (ms->P - ms->P_prev) : 0.0;
+    for (int i = 0; i < N; i++)
+        u[i] = ms->have_prev ? ms->u[i] + w * (ms->u[i] - ms->u_prev[i]) : ms->u[i];
+    double ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
+    us[0] = 1.0, us[1] = ps;
+    for (int k = 1; k < n; k++) {
+        double *b = us + block(k);
+        b[0] = S->r0, b[1] = 1.0, b[2] = Fs, b[3] = ps;
+    }
+    for (int k = 0; k + 1 < n; k++) {
+        double *b = fs + 4 * k;
+        b[0] = S->r0, b[1] = 1.0, b[2] = Fs, b[3] = ps;
+    }
+    fs[N - 2] = fs[N - 1] = 1.0;
+    S->cur_P = P;
+    S->shot_err[0] = 0;
+    int st = newton_solve(ms->nw, system_ms, S, u, us, fs, newton_ftol(S), newton_steptol(S),
+                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
+    S->newton_iterations += iters;
+    if (st == CANOPY_SUCCESS) {
+        memcpy(ms->u_prev, ms->u, (size_t)N * sizeof *u);
+        memcpy(ms->u, u, (size_t)N * sizeof *u);
+        ms->P_prev = ms->P;
+        ms->P = P;
+        ms->have_prev = 1;
+        S->dudP[0] = (ms->u[0] - ms->u_prev[0]) / (P - ms->P_prev);
+        S->dudP[1] = (ms->u[1] - ms->u_prev[1]) / (P - ms->P_prev);
+        if (!isfinite(S->dudP[0]) || !isfinite(S->dudP[1])) S->dudP[0] = S->dudP[1] = 0.0;
+        S->u[0] = u[0], S->u[1] = u[1];
+        S->P = P;
+        S->have_solution = 1;
+    } else if (S->shot_err[0]) {
+        size_t len = strlen(S->errmsg);
+        snprintf(S->errmsg + len, ERRMSG_LEN - len, "; last failed segment: %s", S->shot_err);
+    }
+    free(u), free(us), free(fs);
+    return st;
+}
+
+int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
+              double *yend)
+{
+    const multishoot *ms = &S->ms;
+    double y0[NY], dy0[3], y[NYS], p;
+    size_t i = 0;
+    for (int k = 0; k < ms->nseg; k++) {
+        size_t j = i;
+        int last = k == ms->nseg - 1;
+        while (j < nout && (sout[j] < ms->s[k + 1] || (last && sout[j] <= ms->s[k + 1])))
+            j++;
+        segment_start(S, ms->u, k, S->P, k == 0 ? 0.0 : y[Y_ZB], y0, dy0, &p);
+        int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, sout + i, j - i, fn,
+                                  user, S->shot_err);
+        if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
+        i = j;
+    }
+    if (yend) memcpy(yend, y, NY * sizeof *y);
+    return CANOPY_SUCCESS;
+}
+
+void ms_free(multishoot *ms)
+{
+    free(ms->s), free(ms->u), free(ms->u_prev);
+    newton_free(ms->nw);
+    memset(ms, 0, sizeof *ms);
+}
