@@ -228,6 +228,7 @@ static void reverse_profile(canopy_profile *p)
 
 canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
 {
+    if (S->set.method == METHOD_MARCH) return march_profile(S, n);
     if (n < 2) {
         set_error(S->errmsg, CANOPY_EINVAL, "a profile needs at least 2 points, not %zu", n);
         return NULL;

@@ -410,6 +410,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 void canopy_solver_reset(canopy_solver *S)
 {
     S->have_solution = S->ms_active = 0;
+    march_free(S);
 }
 
 int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result *res, int *status,
@@ -495,6 +496,7 @@ void canopy_solver_free(canopy_solver *S)
     newton_free(S->nw1);
     newton_free(S->nw2);
     ms_free(&S->ms);
+    march_free(S);
     meridian_free(S->mer);
     pressure_free(&S->pr);
     geometry_free(&S->geo);
