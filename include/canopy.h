@@ -176,6 +176,44 @@ canopy_profile *canopy_solver_profile(canopy_solver *solver, size_t n);
 /* Frees a profile; NULL is accepted. */
 void canopy_profile_free(canopy_profile *profile);
 
+/* ------------------------------------------------------------------------ */
+/* Critical loads (issue #3)                                                 */
+
+/* A load at which a wrinkle zone appears or vanishes. */
+typedef struct {
+    double load; /* P, to a relative accuracy of 1e-6 or better */
+    double s;    /* undeformed arclength at which the zone is born or dies */
+    int event;   /* +1: the zone appears as P increases; -1: it vanishes */
+} canopy_critical_load;
+
+/* Loads at which canopy_critical scans its range (geometrically spaced);
+   events closer together than one scan interval may be missed. */
+#define CANOPY_CRITICAL_SCAN 60
+
+/* Finds every load in [P_from, P_to] (0 < P_from < P_to) at which a wrinkle
+   zone appears or vanishes, in increasing order of load. The indicator is the
+   minimum over the meridian of N_theta,taut - N_cr (see canopy_wrinkle_margin):
+   its sign changes are located by a safeguarded secant iteration in log P; a
+   change of the zone count while the canopy stays wrinkled (a second zone, a
+   split or a merger; event = sign of the change) by bisection. Every trial
+   load is a canopy_solve, so the solver ends up holding one of them. Writes
+   min(*count, cap) events to out (may be NULL when cap is 0); *count is the
+   number found. Returns CANOPY_SUCCESS, CANOPY_EINVAL for a bad range, or the
+   status of the first failed solve (the message names its load; the events of
+   the rest of the range are still reported). */
+int canopy_critical(canopy_solver *solver, double P_from, double P_to, canopy_critical_load *out,
+                    size_t cap, size_t *count);
+
+/* The minimum over the meridian of the wrinkle margin N_theta,taut - N_cr of
+   the solution the solver holds, and the arclength s where it is attained
+   (neither may be NULL). Unlike res.min_wrinkle_margin (the
+   minimum over the output points of a solve) it is refined by dense
+   resampling, so it is accurate to about 1e-10 and smooth in P: negative when
+   part of the meridian is wrinkled, about linear in P near a critical load.
+   CANOPY_EINVAL without a solution; CANOPY_EUNSUPPORTED with
+   solver.method = march. */
+int canopy_wrinkle_margin(canopy_solver *solver, double *margin, double *s);
+
 #ifdef __cplusplus
 }
 #endif

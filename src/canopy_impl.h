@@ -196,6 +196,9 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
 int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);
 int meridian_zone_of(const meridian *m, double s, const double *y);
 
+/* The limits N_s and lambda_theta at r = 0 for meridian_point (the apex). */
+void meridian_set_apex(meridian *m, double N, double lambda);
+
 /* Counters accumulated over all segments since the last reset. */
 void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots);
 void meridian_reset_stats(meridian *m);
@@ -234,6 +237,7 @@ const double *newton_last_jacobian(const newton *nw, const double *u);
    (rb, phb, F, p) at each interior node, so that the Jacobian is banded. */
 typedef struct {
     int nseg;
+    int apex; /* from the apex down: s[0] = s_Q > ... > s[nseg] = 0, block 0 (lambda_a, p) */
     double *s, *u, *u_prev;
     double P, P_prev;
     int have_prev;
@@ -251,6 +255,25 @@ int ms_adapt(canopy_solver *S);
 int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
               double *yend);
 void ms_free(multishoot *ms);
+int ms_apex_init(canopy_solver *S, const canopy_profile *hole, double P, double la, double p);
+
+/* ---- canopy without a hole (apex.c) --------------------------------------------- */
+
+/* The state at arclength s near the apex for apex stretch la and pressure
+   p0 (the spherical cap of the Laplace law), with d(rb, phb, F)/d la and
+   d/d p0 (either may be NULL). Returns -1 if no such state exists. */
+int apex_state(const canopy_solver *S, double la, double p0, double s, double *y, double *dla,
+               double *dp);
+/* N_a and the deformed apex curvature for (la, p0). */
+int apex_values(const canopy_solver *S, double la, double p0, double *N, double *kappa);
+/* The hand-over point s_Q where phibar = solver.apex_eps_phi. */
+double apex_handover(const canopy_solver *S, double la, double p0);
+/* Samples the cap of the held solution at sout (descending, all > s_Q). */
+int apex_sample_cap(canopy_solver *S, const double *sout, size_t n, sample_fn fn, void *user);
+/* Height of the cap above Q. */
+double apex_cap_height(const canopy_solver *S);
+/* Cold start at load P from the same canopy with a small hole. */
+int apex_cold(canopy_solver *S, double P);
 
 /* ---- solver (shoot.c) ---------------------------------------------------------- */
 
@@ -266,6 +289,7 @@ struct canopy_solver {
     double fmean; /* area-weighted mean of the pressure shape */
     double cond;  /* |d lambda_theta(E) / d lambda_theta0| of the last single shot */
     int ms_active;
+    int apex; /* a canopy without a hole */
     multishoot ms;
     /* the converged solution this solver holds (incremental loading) */
     int have_solution;
@@ -292,9 +316,19 @@ double newton_ftol(const canopy_solver *S);
 double newton_steptol(const canopy_solver *S);
 double pressure_scale(const canopy_solver *S, double P);
 
-/* Integrates the converged solution with outputs (from C to E, or from E to C
-   for ring-down shooting, when sout must be descending); yend (may be NULL)
-   receives the state at the far end. */
+/* The cord conditions at C, (17)-(18) and (6) with I = 0, as residuals f (2)
+   of the state yC, and, if jac, their derivatives (2 x ncol, column-major)
+   along the ncol directions dy (3 values each). */
+void cord_residuals(const canopy_solver *S, double P, const double *yC, const double *dy, int ncol,
+                    double *f, double *jac);
+
+/* Whether the held solution is sampled from E down to C. */
+int solution_descending(const canopy_solver *S);
+
+/* Integrates the converged solution with outputs at sout (increasing s),
+   reported in the order of integration (from C up, or from E down, see
+   solution_descending); yend (may be NULL) receives the state at the end of
+   the pass. */
 int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
                     double *yend);
 

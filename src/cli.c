@@ -1,8 +1,9 @@
 /*
  * canopy: the command-line tool. Reads a scene file, applies --set overrides
- * and runs one of three commands: solve (one load), sweep (incremental
- * loading over a range of loads) and reaction (the ring reaction R against a
- * trial pressure, the paper's Fig. 3). This is the only file of the project
+ * and runs one of four commands: solve (one load), sweep (incremental
+ * loading over a range of loads), reaction (the ring reaction R against a
+ * trial pressure, the paper's Fig. 3) and critical (the loads at which a
+ * wrinkle zone appears or vanishes). This is the only file of the project
  * that prints to the terminal or decides an exit status; the library only
  * returns status codes and keeps the message of its last failure.
  *
@@ -49,6 +50,7 @@ static const char usage_head[] =
     "usage: canopy solve SCENE [--set SECTION.KEY=VALUE]... [--json] [--profile FILE] [--quiet]\n"
     "       canopy sweep SCENE --loads FROM:TO:N [--log] [--out FILE] [--set ...] [--quiet]\n"
     "       canopy reaction SCENE --pressures FROM:TO:N [--out FILE] [--set ...]\n"
+    "       canopy critical SCENE [--loads FROM:TO] [--json] [--set ...]\n"
     "       canopy --help | --version\n"
     "\n"
     "Steady shape, stress resultants and wrinkle zones of an axisymmetric parachute\n"
@@ -87,6 +89,16 @@ static const char usage_reaction[] =
     "  --pressures FROM:TO:N  N >= 1 trial pressures uniformly spaced from FROM to TO\n"
     "  --out FILE             write the table to FILE instead of standard output\n";
 
+static const char usage_critical[] =
+    "\n"
+    "critical SCENE: the loads at which a wrinkle zone appears or vanishes, one row each:\n"
+    "  # P s event\n"
+    "  (s: where the zone is born or dies; event: appears or vanishes as P increases)\n"
+    "  --loads FROM:TO  the range searched, 0 < FROM < TO (default 0.001:5)\n"
+    "  --json           print {\"critical_loads\": [{\"load\", \"s\", \"event\"}, ...]} instead\n"
+    "  (a failed solve is reported on standard error and exits 3; the critical loads\n"
+    "  found elsewhere in the range are still printed)\n";
+
 static const char usage_exit[] =
     "\n"
     "Output files are written to FILE.tmp.XXXXXX and renamed over FILE when complete.\n"
@@ -97,7 +109,7 @@ static const char usage_exit[] =
     "  2  invalid input: scene file missing, unreadable or invalid, bad --set, or a\n"
     "     scene this version does not support\n"
     "  3  solve failure: no convergence, or the meridian integration broke down (sweep,\n"
-    "     reaction: at least one point failed; the other rows are still written)\n"
+    "     reaction, critical: at least one point failed; the other rows are still written)\n"
     "  4  an output file or standard output could not be written\n"
     "  5  anything else (out of memory, unexpected failure)\n";
 
@@ -805,6 +817,89 @@ static int run_reaction(const options *o)
 }
 
 /* ------------------------------------------------------------------------ */
+/* critical                                                                 */
+
+/* Default range of canopy critical. */
+#define CRITICAL_FROM 0.001
+#define CRITICAL_TO 5.0
+/* Critical loads stored before a second search is needed. */
+#define CRITICAL_ROOM 64
+
+/* Parses FROM:TO with 0 < FROM < TO. Returns 0 or EXIT_USAGE after printing why. */
+static int parse_interval(const char *option, const char *text, double *from, double *to)
+{
+    char buf[256];
+    char *c;
+    if (strlen(text) >= sizeof buf || !(c = strchr(strcpy(buf, text), ':')) || strchr(c + 1, ':')) {
+        errorf("%s '%s' must be FROM:TO", option, text);
+        return EXIT_USAGE;
+    }
+    *c = '\0';
+    if (parse_double(buf, from) || parse_double(c + 1, to)) {
+        errorf("%s '%s': FROM and TO must be finite numbers", option, text);
+        return EXIT_USAGE;
+    }
+    if (!(*from > 0 && *to > *from)) {
+        errorf("%s '%s': need 0 < FROM < TO", option, text);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+static int run_critical(const options *o)
+{
+    canopy_scene *scene = NULL;
+    canopy_solver *solver = NULL;
+    canopy_critical_load *ev = NULL;
+    double from = CRITICAL_FROM, to = CRITICAL_TO;
+    size_t n = 0;
+    int rc = o->loads ? parse_interval("--loads", o->loads, &from, &to) : 0;
+    if (rc == 0) rc = setup(o, &scene, &solver);
+    if (rc == 0) {
+        /* room for the usual handful; a second search only if there are more */
+        size_t cap = CRITICAL_ROOM;
+        int st = CANOPY_ENOMEM;
+        for (int pass = 0; pass < 2; pass++) {
+            free(ev);
+            if (!(ev = malloc(cap * sizeof *ev))) break;
+            st = canopy_critical(solver, from, to, ev, cap, &n);
+            if (n <= cap) break;
+            cap = n;
+        }
+        if (!ev) rc = fail(o, CANOPY_ENOMEM, NULL);
+        if (n > cap) n = cap;
+        if (rc == 0) {
+            if (st < 0) errorf("%s", message_or(canopy_solver_errmsg(solver), st));
+            if (o->json) {
+                fputs("{\n  \"status\": ", stdout);
+                json_string(stdout, canopy_status_word(st));
+                if (st < 0) {
+                    fputs(",\n  \"message\": ", stdout);
+                    json_string(stdout, message_or(canopy_solver_errmsg(solver), st));
+                }
+                fputs(",\n  \"critical_loads\": [", stdout);
+                for (size_t i = 0; i < n; i++)
+                    printf("%s\n    {\"load\": %.17g, \"s\": %.17g, \"event\": \"%s\"}",
+                           i ? "," : "", ev[i].load, ev[i].s,
+                           ev[i].event > 0 ? "appears" : "vanishes");
+                fputs(n ? "\n  ]\n}\n" : "]\n}\n", stdout);
+            } else {
+                puts("# P s event");
+                for (size_t i = 0; i < n; i++)
+                    printf("%.10g %.6g %s\n", ev[i].load, ev[i].s,
+                           ev[i].event > 0 ? "appears" : "vanishes");
+            }
+            rc = flush_stdout();
+            if (rc == 0) rc = exit_status(st);
+        }
+    }
+    free(ev);
+    canopy_solver_free(solver);
+    canopy_scene_free(scene);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
 
 static const struct {
     const char *name;
@@ -815,6 +910,7 @@ static const struct {
     {"solve", OPT_SET | OPT_JSON | OPT_PROFILE | OPT_QUIET, run_solve, usage_solve},
     {"sweep", OPT_SET | OPT_LOADS | OPT_LOG | OPT_OUT | OPT_QUIET, run_sweep, usage_sweep},
     {"reaction", OPT_SET | OPT_PRESSURES | OPT_OUT, run_reaction, usage_reaction},
+    {"critical", OPT_SET | OPT_LOADS | OPT_JSON, run_critical, usage_critical},
 };
 
 static void print_help(const char *command_help)

@@ -69,7 +69,7 @@ void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt
         break;
     case SHAPE_ELLIPSE:
         zv = g->z0 + g->c * sin(t);
-        rv = g->R * cos(t);
+        rv = t >= M_PI / 2.0 ? 0.0 : g->R * cos(t); /* the pole exactly */
         ztv = g->c * cos(t);
         rtv = -g->R * sin(t);
         zttv = -g->c * sin(t);

@@ -45,6 +45,7 @@ struct meridian {
     SUNNonlinearSolver nls;
     double p0;
     int zone;
+    double apex_N, apex_lambda; /* limits at r = 0 */
     long nrhs, nsteps, nshots;
 };
 
@@ -52,8 +53,13 @@ int meridian_point(const meridian *m, double s, const double *y, int zone, point
 {
     double d[4], ls_t, Nt_t;
     geometry_eval(m->geo, geometry_t_at(m->geo, s), &pv->z, &pv->r, NULL, NULL, NULL, NULL);
-    pv->Ns = y[Y_F] / pv->r;
-    pv->lt = y[Y_RB] / pv->r;
+    if (pv->r > 0.0) {
+        pv->Ns = y[Y_F] / pv->r;
+        pv->lt = y[Y_RB] / pv->r;
+    } else { /* the apex itself: the equibiaxial limits */
+        pv->Ns = m->apex_N;
+        pv->lt = m->apex_lambda;
+    }
     if (material_taut(m->mat, pv->Ns, pv->lt, &ls_t, &Nt_t, d) != 0) return -1;
     pv->margin = Nt_t - m->mat->Ncr;
     pv->zone = zone;
@@ -258,8 +264,8 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         y = N_VGetArrayPointer(m->y);
         if (flag < 0) {
             accumulate(m);
-            return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s", s,
-                             cvode_flag_text(flag));
+            return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
+                             cvode_flag_text(flag), flag);
         }
         if (emit(m, dir, s, sout, nout, &k, fn, user, &stop) != 0) {
             accumulate(m);
@@ -304,6 +310,12 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
 void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots)
 {
     *nrhs = m->nrhs, *nsteps = m->nsteps, *nshots = m->nshots;
+}
+
+void meridian_set_apex(meridian *m, double N, double lambda)
+{
+    m->apex_N = N;
+    m->apex_lambda = lambda;
 }
 
 void meridian_reset_stats(meridian *m)

@@ -41,14 +41,18 @@ static int block(int k)
     return 2 + 4 * (k - 1);
 }
 
-/* Start state of segment k and its pressure; zbar starts at zb (it enters no
-   equation). Returns -1 when lambda_theta0 puts the skirt outside the cords. */
+/* Start state of segment k, its pressure, and for k = 0 the derivatives of
+   the start state (rb, phb, F) with respect to the two unknowns of block 0;
+   zbar starts at zb (it enters no equation). Returns -1 when block 0 admits
+   no start state (skirt outside the cords, no apex stress). */
 static int segment_start(const canopy_solver *S, const double *u, int k, double P, double zb,
-                         double *y0, double *dy0, double *p)
+                         double *y0, double d0[2][3], double *p)
 {
     if (k == 0) {
         *p = u[1];
-        return skirt_state(S, P, u[0], y0, dy0);
+        if (S->ms.apex) return apex_state(S, u[0], u[1], S->ms.s[0], y0, d0[0], d0[1]);
+        memset(d0[1], 0, sizeof d0[1]);
+        return skirt_state(S, P, u[0], y0, d0[0]);
     }
     const double *b = u + block(k);
     y0[Y_RB] = b[0], y0[Y_ZB] = zb, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
@@ -62,27 +66,28 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
     const multishoot *ms = &S->ms;
     const int n = ms->nseg, N = nunknowns(n);
     const double P = S->cur_P, rE = S->geo.rE;
-    double y0[NY], dy0[3], y[NYS], p;
+    double y0[NY], d0[2][3], y[NYS], p;
     if (jac) memset(jac, 0, (size_t)N * (MU + ML + 1) * sizeof *jac);
     for (int k = 0; k < n; k++) {
-        if (segment_start(S, u, k, P, 0.0, y0, dy0, &p) != 0)
-            return set_error(S->shot_err, CANOPY_EINTEGRATE,
-                             "lambda_theta0 = %.6g puts the skirt outside the cords", u[0]);
+        if (segment_start(S, u, k, P, 0.0, y0, d0, &p) != 0)
+            return set_error(S->shot_err, CANOPY_EINTEGRATE, "no start state for %s = %.6g",
+                             ms->apex ? "lambda_a" : "lambda_theta0", u[0]);
         int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, NULL, 0, NULL, NULL,
                                   S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
         const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
         const double e[3] = {y[Y_RB], y[Y_PHB], y[Y_F]};
-        /* d e / d (start unknowns): columns and their derivatives */
+        /* d e / d (this segment's start unknowns) */
         int c0 = k == 0 ? 0 : block(k), nc = k == 0 ? 2 : 4;
         double de[3][4];
         for (int i = 0; i < 3; i++) {
+            const double *row = Phi + 3 * i;
             if (k == 0) {
-                de[i][0] = Phi[3 * i] * dy0[0] + Phi[3 * i + 1] * dy0[1] + Phi[3 * i + 2] * dy0[2];
-                de[i][1] = psi[i];
+                for (int j = 0; j < 2; j++)
+                    de[i][j] = row[0] * d0[j][0] + row[1] * d0[j][1] + row[2] * d0[j][2];
+                de[i][1] += psi[i];
             } else {
-                de[i][0] = Phi[3 * i], de[i][1] = Phi[3 * i + 1], de[i][2] = Phi[3 * i + 2];
-                de[i][3] = psi[i];
+                de[i][0] = row[0], de[i][1] = row[1], de[i][2] = row[2], de[i][3] = psi[i];
             }
         }
         int pcol = k == 0 ? 1 : c0 + 3; /* column of this segment's p */
@@ -98,17 +103,32 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
             BAND_AT(jac, MU, ML, r + 3, pcol) = 1.0;
             for (int i = 0; i < 4; i++)
                 BAND_AT(jac, MU, ML, r + i, nb + i) = -1.0;
+            continue;
+        }
+        /* the end conditions: at C for the apex (cord_residuals), else at
+           the ring as in single shooting */
+        int r = 4 * (n - 1);
+        double J[2 * 4];
+        const double *cols = &de[0][0];
+        double dcol[4][3];
+        for (int j = 0; j < nc; j++)
+            for (int i = 0; i < 3; i++)
+                dcol[j][i] = cols[4 * i + j];
+        if (ms->apex) {
+            cord_residuals(S, P, y, &dcol[0][0], nc, f + r, jac ? J : NULL);
         } else {
-            /* the ring conditions, as in single shooting (shot in shoot.c) */
-            int r = 4 * (n - 1);
             double kk = 2.0 * M_PI / P, sn = sin(e[1]), cs = cos(e[1]);
             f[r] = e[0] / rE - 1.0;
             f[r + 1] = kk * e[2] * sn;
-            if (!jac) continue;
             for (int j = 0; j < nc; j++) {
-                BAND_AT(jac, MU, ML, r, c0 + j) = de[0][j] / rE;
-                BAND_AT(jac, MU, ML, r + 1, c0 + j) = kk * (de[2][j] * sn + e[2] * cs * de[1][j]);
+                J[2 * j] = dcol[j][0] / rE;
+                J[2 * j + 1] = kk * (dcol[j][2] * sn + e[2] * cs * dcol[j][1]);
             }
+        }
+        if (!jac) continue;
+        for (int j = 0; j < nc; j++) {
+            BAND_AT(jac, MU, ML, r, c0 + j) = J[2 * j];
+            BAND_AT(jac, MU, ML, r + 1, c0 + j) = J[2 * j + 1];
         }
     }
     return CANOPY_SUCCESS;
@@ -125,7 +145,7 @@ static int collect_F(void *user, double s, const double *y, int zone)
 {
     (void)zone;
     F_samples *a = user;
-    if (a->n > 0 && s <= a->s[a->n - 1]) return 0; /* interface rows repeat s */
+    if (a->n > 0 && s == a->s[a->n - 1]) return 0; /* interface rows repeat s */
     if (a->n == a->cap) return 1;
     a->s[a->n] = s;
     a->F[a->n] = y[Y_F];
@@ -153,13 +173,19 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *wors
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         goto done;
     }
+    /* the growth is integrated where the ODE is: up to Q for an apex */
+    double end = S->ms.apex ? S->ms.s[0] : S->geo.S;
     for (int i = 0; i < PLACE_POINTS; i++)
-        pts[i] = S->geo.S * i / (PLACE_POINTS - 1.0);
-    int down = S->set.direction;
-    S->set.direction = SHOOT_SKIRT; /* sample in order of s */
+        pts[i] = end * i / (PLACE_POINTS - 1.0);
     st = solution_sample(S, pts, PLACE_POINTS, collect_F, &a, NULL);
-    S->set.direction = down;
     if (st != CANOPY_SUCCESS) goto done;
+    if (a.n > 1 && a.s[0] > a.s[a.n - 1]) { /* sampled downwards */
+        for (size_t i = 0; i < a.n / 2; i++) {
+            double t = a.s[i];
+            a.s[i] = a.s[a.n - 1 - i], a.s[a.n - 1 - i] = t;
+            t = a.F[i], a.F[i] = a.F[a.n - 1 - i], a.F[a.n - 1 - i] = t;
+        }
+    }
     double E = stiffness(&S->mat);
     cum[0] = 0.0;
     for (size_t i = 1; i < a.n; i++) {
@@ -171,9 +197,10 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *wors
     *worst = 0.0;
     for (int k = 0; S->ms_active && k < S->ms.nseg; k++) {
         size_t i0 = 0, i1 = 0;
-        while (i0 + 1 < a.n && a.s[i0] < S->ms.s[k])
+        double lo = fmin(S->ms.s[k], S->ms.s[k + 1]), hi = fmax(S->ms.s[k], S->ms.s[k + 1]);
+        while (i0 + 1 < a.n && a.s[i0] < lo)
             i0++;
-        while (i1 + 1 < a.n && a.s[i1] < S->ms.s[k + 1])
+        while (i1 + 1 < a.n && a.s[i1] < hi)
             i1++;
         *worst = fmax(*worst, cum[i1] - cum[i0]);
     }
@@ -185,7 +212,7 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *wors
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         goto done;
     }
-    s[0] = 0.0, s[n] = S->geo.S;
+    s[0] = 0.0, s[n] = end;
     size_t i = 0;
     for (int k = 1; k < n; k++) {
         double target = total * k / n;
@@ -194,6 +221,11 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *wors
         double w = (target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300);
         s[k] = a.s[i] + fmin(fmax(w, 0.0), 1.0) * (a.s[i + 1] - a.s[i]);
     }
+    if (S->ms.apex) /* from the apex down */
+        for (int k = 0; k < (n + 1) / 2; k++) {
+            double t = s[k];
+            s[k] = s[n - k], s[n - k] = t;
+        }
     *nodes = s;
     *nseg = n;
 done:
@@ -237,11 +269,18 @@ static int build(canopy_solver *S, double *nodes, int nseg)
     for (int k = 1; k < nseg; k++)
         u[block(k) + 3] = S->u[1];
     if (nseg > 1) {
+        /* solution_sample takes points in increasing s and reports them in
+           the order of integration, which is the order of the nodes */
+        double *asc = malloc((size_t)(nseg - 1) * sizeof *asc);
+        if (!asc) {
+            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+            goto fail;
+        }
+        for (int k = 0; k < nseg - 1; k++)
+            asc[k] = S->ms.apex ? nodes[nseg - 1 - k] : nodes[k + 1];
         node_acc a = {u, nodes, 1, nseg};
-        int down = S->set.direction;
-        S->set.direction = SHOOT_SKIRT;
-        st = solution_sample(S, nodes + 1, (size_t)(nseg - 1), collect_nodes, &a, NULL);
-        S->set.direction = down;
+        st = solution_sample(S, asc, (size_t)(nseg - 1), collect_nodes, &a, NULL);
+        free(asc);
         if (st != CANOPY_SUCCESS) goto fail;
     }
     if (S->ms.nw && S->ms.nseg == nseg) {
@@ -251,7 +290,9 @@ static int build(canopy_solver *S, double *nodes, int nseg)
         st = CANOPY_ESUNDIALS;
         goto fail;
     }
+    int apex = S->ms.apex;
     ms_free(&S->ms);
+    S->ms.apex = apex;
     S->ms.nseg = nseg;
     S->ms.s = nodes;
     S->ms.u = u;
@@ -349,20 +390,102 @@ int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, v
               double *yend)
 {
     const multishoot *ms = &S->ms;
-    double y0[NY], dy0[3], y[NYS], p;
+    double y0[NY], d0[2][3], y[NYS], p;
     size_t i = 0;
     for (int k = 0; k < ms->nseg; k++) {
+        /* the outputs (in the order of integration) inside this segment */
+        double dir = ms->s[k + 1] >= ms->s[k] ? 1.0 : -1.0, end = ms->s[k + 1];
         size_t j = i;
         int last = k == ms->nseg - 1;
-        while (j < nout && (sout[j] < ms->s[k + 1] || (last && sout[j] <= ms->s[k + 1])))
+        while (j < nout && (dir * (sout[j] - end) < 0.0 || (last && dir * (sout[j] - end) <= 0.0)))
             j++;
-        segment_start(S, ms->u, k, S->P, k == 0 ? 0.0 : y[Y_ZB], y0, dy0, &p);
-        int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, sout + i, j - i, fn,
-                                  user, S->shot_err);
+        segment_start(S, ms->u, k, S->P, k == 0 ? 0.0 : y[Y_ZB], y0, d0, &p);
+        int st = meridian_segment(S->mer, p, ms->s[k], end, y0, y, sout + i, j - i, fn, user,
+                                  S->shot_err);
         if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
         i = j;
     }
     if (yend) memcpy(yend, y, NY * sizeof *y);
+    return CANOPY_SUCCESS;
+}
+
+/* The initial guess for the apex layout at arclength s: the canopy with a
+   small hole is the same meridian up to its ring at s = S'; above it, the
+   apex cap of (la, p) stands in. */
+static void apex_guess(const canopy_solver *S, const canopy_profile *hp, double la, double p,
+                       double s, double *y)
+{
+    size_t m = hp->count, i = 0;
+    if (s >= hp->s[m - 1] && apex_state(S, la, p, s, y, NULL, NULL) == 0) return;
+    while (i + 2 < m && hp->s[i + 1] < s)
+        i++;
+    double w = fmin(fmax((s - hp->s[i]) / fmax(hp->s[i + 1] - hp->s[i], 1e-300), 0.0), 1.0);
+#define LERP(col) (hp->col[i] + w * (hp->col[i + 1] - hp->col[i]))
+    y[Y_RB] = LERP(rbar);
+    y[Y_ZB] = 0.0;
+    y[Y_PHB] = LERP(phibar);
+    y[Y_F] = LERP(r) * LERP(Ns);
+#undef LERP
+}
+
+/* The apex layout from the meridian of the same canopy with a small hole:
+   nodes from Q down to C at equal growth of the guessed solution, node
+   states from the guess. */
+int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la, double p)
+{
+    const size_t m = PLACE_POINTS;
+    double E = stiffness(&S->mat), sQ = apex_handover(S, la, p), y[NY];
+    double *cum = malloc(m * sizeof *cum), *sg = malloc(m * sizeof *sg);
+    if (!cum || !sg) {
+        free(cum), free(sg);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    /* the growth int kappa ds of the guess, by the trapezoidal rule */
+    double kprev = 0.0;
+    for (size_t i = 0; i < m; i++) {
+        sg[i] = sQ * (double)i / (double)(m - 1);
+        apex_guess(S, hp, la, p, sg[i], y);
+        double k = sqrt(E / fmax(y[Y_F], 1e-300));
+        cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
+        kprev = k;
+    }
+    int n = S->set.nodes > 0 ? S->set.nodes : (int)ceil(cum[m - 1] / BUDGET);
+    n = n < MIN_SEGMENTS ? MIN_SEGMENTS : n > MAX_SEGMENTS ? MAX_SEGMENTS : n;
+    int N = nunknowns(n);
+    double *nodes = malloc((size_t)(n + 1) * sizeof *nodes);
+    double *u = malloc((size_t)N * sizeof *u), *up = calloc((size_t)N, sizeof *up);
+    newton *nw = nodes && u && up ? newton_alloc(N, MU, ML, S->errmsg) : NULL;
+    if (!nw) {
+        free(cum), free(sg), free(nodes), free(u), free(up);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    /* nodes from Q (k = 0) down to C (k = n) */
+    size_t i = 0;
+    double total = cum[m - 1];
+    nodes[0] = sQ, nodes[n] = 0.0;
+    u[0] = la, u[1] = p;
+    for (int k = n - 1; k >= 1; k--) { /* increasing s */
+        double target = total * (n - k) / n;
+        while (i + 2 < m && cum[i + 1] < target)
+            i++;
+        double w = fmin(fmax((target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300), 0.0), 1.0);
+        nodes[k] = sg[i] + w * (sg[i + 1] - sg[i]);
+        apex_guess(S, hp, la, p, nodes[k], y);
+        double *b = u + block(k);
+        b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F], b[3] = p;
+    }
+    free(cum), free(sg);
+    ms_free(&S->ms);
+    S->ms.apex = 1;
+    S->ms.nseg = n;
+    S->ms.s = nodes;
+    S->ms.u = u;
+    S->ms.u_prev = up;
+    S->ms.P = P;
+    S->ms.nw = nw;
+    S->ms_active = 1;
+    S->P = P;
+    S->u[0] = la, S->u[1] = p;
     return CANOPY_SUCCESS;
 }
 

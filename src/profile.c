@@ -13,39 +13,63 @@
 /* Uniform output points used for the maxima of a result. */
 #define RESULT_POINTS 2001
 
+int solution_descending(const canopy_solver *S)
+{
+    return S->apex || (S->set.direction == SHOOT_RING && !S->ms_active);
+}
+
 int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
                     double *yend)
 {
     double y0[NY], y[NYS];
     if (!S->have_solution)
         return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
-    if (S->ms_active) return ms_sample(S, sout, nout, fn, user, yend);
-    double sa = 0.0, sb = S->geo.S;
-    if (S->set.direction == SHOOT_RING) {
-        const double yE[NY] = {S->geo.rE, 0.0, 0.0, S->FE};
-        memcpy(y0, yE, sizeof yE);
-        sa = S->geo.S, sb = 0.0;
-    } else {
-        skirt_state(S, S->P, S->u[0], y0, NULL);
+    int down = solution_descending(S);
+    double *rev = NULL;
+    if (down && nout > 0) {
+        if (!(rev = malloc(nout * sizeof *rev)))
+            return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        for (size_t i = 0; i < nout; i++)
+            rev[i] = sout[nout - 1 - i];
+        sout = rev;
     }
-    int st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, sout, nout, fn, user, S->shot_err);
-    if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
-    if (yend) memcpy(yend, y, NY * sizeof *y);
-    return CANOPY_SUCCESS;
+    int st;
+    if (S->apex) {
+        /* the cap above Q first, then the meridian from Q down */
+        size_t ncap = 0;
+        while (ncap < nout && sout[ncap] > S->ms.s[0])
+            ncap++;
+        st = apex_sample_cap(S, sout, ncap, fn, user);
+        if (st == CANOPY_SUCCESS) st = ms_sample(S, sout + ncap, nout - ncap, fn, user, yend);
+    } else if (S->ms_active) {
+        st = ms_sample(S, sout, nout, fn, user, yend);
+    } else {
+        double sa = 0.0, sb = S->geo.S;
+        if (down) {
+            const double yE[NY] = {S->geo.rE, 0.0, 0.0, S->FE};
+            memcpy(y0, yE, sizeof yE);
+            sa = S->geo.S, sb = 0.0;
+        } else {
+            skirt_state(S, S->P, S->u[0], y0, NULL);
+        }
+        st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, sout, nout, fn, user, S->shot_err);
+        if (st != CANOPY_SUCCESS)
+            st = set_error(S->errmsg, st, "%s", S->shot_err);
+        else if (yend)
+            memcpy(yend, y, NY * sizeof *y);
+    }
+    free(rev);
+    return st;
 }
 
-/* Output points from the start of the sampling pass to its end. */
+/* Uniform output points on [0, S]. */
 static double *sample_points(const canopy_solver *S, size_t n)
 {
     double *s = malloc(n * sizeof *s);
     if (!s) return NULL;
-    int down = S->set.direction == SHOOT_RING && !S->ms_active;
-    for (size_t i = 0; i < n; i++) {
-        size_t k = down ? n - 1 - i : i;
-        s[i] = S->geo.S * (double)k / (double)(n - 1);
-    }
-    s[down ? 0 : n - 1] = S->geo.S;
-    s[down ? n - 1 : 0] = 0.0;
+    for (size_t i = 0; i < n; i++)
+        s[i] = S->geo.S * (double)i / (double)(n - 1);
+    s[0] = 0.0, s[n - 1] = S->geo.S;
     return s;
 }
 
@@ -107,7 +131,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
                          CANOPY_MAX_ZONES);
     if (a.bad) return set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a profile point");
-    int down = S->set.direction == SHOOT_RING && !S->ms_active;
+    int down = solution_descending(S);
     double wl = 0.0;
     for (int i = 0; i < res->nzones; i++) {
         double *z = res->zones[i];
@@ -137,6 +161,13 @@ int solution_results(canopy_solver *S, canopy_result *res)
         res->top_height = -yend[Y_ZB];
         res->reaction = -S->P * f1;
         res->residual_norm = fmax(fabs(f0), fabs(f1));
+        res->lambda_theta0 = yend[Y_RB] / S->r0;
+        if (S->apex) {
+            double N;
+            res->top_height += apex_cap_height(S);
+            res->apex_stretch = S->u[0];
+            apex_values(S, S->u[0], S->u[1], &N, &res->apex_curvature);
+        }
     } else {
         res->top_height = yend[Y_ZB];
         res->reaction = 2.0 * M_PI * yend[Y_F] * sin(yend[Y_PHB]);
@@ -244,8 +275,7 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
     }
     int st = solution_sample(S, s, n, profile_sample, &a, NULL);
     free(s);
-    if (st == CANOPY_SUCCESS && !a.fail && S->set.direction == SHOOT_RING && !S->ms_active)
-        reverse_profile(p);
+    if (st == CANOPY_SUCCESS && !a.fail && solution_descending(S)) reverse_profile(p);
     if (st == CANOPY_SUCCESS && a.fail)
         st = set_error(S->errmsg, a.fail, "could not evaluate the profile");
     if (st != CANOPY_SUCCESS) {

@@ -362,7 +362,7 @@ canopy_scene *canopy_scene_alloc(void)
     sc->solver.max_iterations = 50;
     sc->solver.max_events = 200;
     sc->solver.max_steps = 100000;
-    sc->solver.apex_eps_phi = 1e-3;
+    sc->solver.apex_eps_phi = 1e-4;
     sc->solver.march_steps = 10000;
     sc->solver.march_delta1 = 1e-2;
     sc->solver.march_delta2 = 1e-3;

@@ -107,23 +107,30 @@ double newton_steptol(const canopy_solver *S)
    phb_E = 0; the unknowns are (F_E, p0). At C the cords must be tangent,
    (17)-(18): rb0 + L cos(phb0) = 0, and carry the load, (6) with I = 0:
    2 pi F0 sin(phb0) / P - 1 = 0. */
+void cord_residuals(const canopy_solver *S, double P, const double *yC, const double *dy, int ncol,
+                    double *f, double *jac)
+{
+    double L = S->scene->L, rb = yC[Y_RB], phb = yC[Y_PHB], F = yC[Y_F], k = 2.0 * M_PI / P;
+    f[0] = (rb + L * cos(phb)) / L;
+    f[1] = k * F * sin(phb) - 1.0;
+    for (int j = 0; jac && j < ncol; j++) {
+        const double *d = dy + 3 * j; /* d(rb, phb, F) */
+        jac[2 * j] = (d[0] - L * sin(phb) * d[1]) / L;
+        jac[2 * j + 1] = k * (d[2] * sin(phb) + F * cos(phb) * d[1]);
+    }
+}
+
 static int shot_down(canopy_solver *S, double P, double FE, double p0, double *f, double *jac,
                      double *yC)
 {
-    double L = S->scene->L, yE[NY] = {S->geo.rE, 0.0, 0.0, FE}, y[NYS];
+    double yE[NY] = {S->geo.rE, 0.0, 0.0, FE}, y[NYS];
     int st = meridian_segment(S->mer, p0, S->geo.S, 0.0, yE, y, NULL, 0, NULL, NULL, S->shot_err);
     if (st != CANOPY_SUCCESS) return st;
-    double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F], k = 2.0 * M_PI / P;
-    f[0] = (rb + L * cos(phb)) / L;
-    f[1] = k * F * sin(phb) - 1.0;
     if (yC) memcpy(yC, y, NY * sizeof *y);
-    if (!jac) return CANOPY_SUCCESS;
     const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
-    const double dF[3] = {Phi[2], Phi[5], Phi[8]}; /* d(rb, phb, F)(C) / dF_E */
-    jac[0] = (dF[0] - L * sin(phb) * dF[1]) / L;
-    jac[1] = k * (dF[2] * sin(phb) + F * cos(phb) * dF[1]);
-    jac[2] = (psi[0] - L * sin(phb) * psi[1]) / L;
-    jac[3] = k * (psi[2] * sin(phb) + F * cos(phb) * psi[1]);
+    /* d(rb, phb, F)(C) / dF_E and / dp0 */
+    const double dy[6] = {Phi[2], Phi[5], Phi[8], psi[0], psi[1], psi[2]};
+    cord_residuals(S, P, y, dy, 2, f, jac);
     return CANOPY_SUCCESS;
 }
 
@@ -318,6 +325,7 @@ static int step_to(canopy_solver *S, double Pn)
    where it is well conditioned again (the check costs one shot). */
 static int choose_method(canopy_solver *S)
 {
+    if (S->apex) return ms_adapt(S); /* always multiple shooting from the apex */
     if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
     if (S->set.method == METHOD_MULTIPLE) return S->ms_active ? ms_adapt(S) : ms_start(S);
     if (!S->ms_active) return S->cond > COND_MULTIPLE ? ms_start(S) : CANOPY_SUCCESS;
@@ -379,6 +387,8 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     int st;
     if (S->have_solution) {
         st = continue_to(S, P);
+    } else if (S->apex) {
+        st = apex_cold(S, P);
     } else {
         st = solve_cold(S, P);
         if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
@@ -391,7 +401,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         snprintf(msg, sizeof msg, "%s", S->errmsg);
         return set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
     }
-    if (S->set.direction == SHOOT_RING) {
+    if (S->set.direction == SHOOT_RING && !S->apex) {
         st = refine_ring_down(S);
         if (st != CANOPY_SUCCESS) {
             S->have_solution = 0;
@@ -473,10 +483,21 @@ canopy_solver *canopy_solver_alloc(canopy_scene *scene)
     int st = geometry_init(&S->geo, scene, scene->errmsg);
     if (st != CANOPY_SUCCESS) goto fail;
     geometry_eval(&S->geo, S->geo.t0, NULL, &S->r0, NULL, NULL, NULL, NULL);
-    if (S->geo.rE == 0.0 && !(S->set.method == METHOD_MARCH)) { /* march: Section 4.4 */
-        set_error(scene->errmsg, CANOPY_EUNSUPPORTED,
-                  "[shape] r(Z) = 0: a canopy without a hole (apex) is not supported yet");
-        goto fail;
+    S->apex = S->geo.rE == 0.0;
+    if (S->apex && S->set.method != METHOD_MARCH) {
+        /* the equibiaxial apex needs a smooth pole and an isotropic law */
+        const char *why = NULL;
+        if (scene->shape_type != SHAPE_ELLIPSE)
+            why = "[shape] r(Z) = 0: a canopy without a hole needs type = ellipse with height = "
+                  "z0 + c (a smooth apex)";
+        else if (!isnan(scene->Es_h) &&
+                 (scene->Es_h != scene->Etheta_h || scene->nu_s != scene->nu_theta))
+            why = "[material] an orthotropic canopy without a hole is not supported (the apex "
+                  "stress is singular)";
+        if (why) {
+            set_error(scene->errmsg, CANOPY_EUNSUPPORTED, "%s", why);
+            goto fail;
+        }
     }
     material_init(&S->mat, scene);
     if (pressure_init(&S->pr, scene, scene->errmsg) != CANOPY_SUCCESS) goto fail;

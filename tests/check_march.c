@@ -54,6 +54,7 @@ static canopy_solver *march_solver(const char *base[][2], int M, double delta)
     canopy_scene *sc = scene_of(base);
     char buf[64];
     set(sc, "solver.method", "march");
+    set(sc, "solver.apex_eps_phi", "0.07"); /* the paper's epsilon_phi (Section 5) */
     if (M > 0) {
         snprintf(buf, sizeof buf, "%d", M);
         set(sc, "solver.march_steps", buf);

@@ -133,7 +133,7 @@ START_TEST(alloc_should_set_the_documented_defaults)
     ck_assert_int_eq(sc->solver.max_iterations, 50);
     ck_assert_int_eq(sc->solver.max_events, 200);
     ck_assert_int_eq(sc->solver.max_steps, 100000);
-    ck_assert_close(sc->solver.apex_eps_phi, 1e-3);
+    ck_assert_close(sc->solver.apex_eps_phi, 1e-4);
     ck_assert_int_eq(sc->solver.march_steps, 10000);
     ck_assert_close(sc->solver.march_delta1, 1e-2);
     ck_assert_close(sc->solver.march_delta2, 1e-3);

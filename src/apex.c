@@ -1,0 +1,164 @@
+/*
+ * The canopy without a hole (Section 4.4). At the apex E the membrane is flat
+ * and equibiaxial, (45) and (50): lambda_s = lambda_theta = lambda_a and
+ * N_s = N_theta = N_a, with the Laplace law 2 kappa N_a / lambda_a = p
+ * (formulation.md section 4, identity 3) for the deformed apex curvature
+ * kappa. Near the apex the deformed meridian is the spherical cap of that
+ * curvature; the parabola (46)-(48) is its second-order form, with
+ * a = -kappa/2, b = 0, and (53)-(54) are the Laplace law.
+ *
+ * The cap is used from E down to the point Q where phibar = apex_eps_phi;
+ * there it hands over to the meridian ODE, integrated down to the skirt C
+ * where the cord conditions (17)-(21) close the problem. The unknowns are
+ * (lambda_a, p0). Integrating away from the apex keeps the singular
+ * solutions of the apex decaying; multiple shooting handles the growing modes
+ * of the upper taut zone (formulation.md section 5). The cap's error is of
+ * relative order phibar_Q^2 and vanishes with apex_eps_phi.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The equibiaxial stress resultant N_a at stretch la (taut law with
+   lambda_s = lambda_theta), and dN_a/dla, by Newton on lambda_s(N, la) = la. */
+static int apex_stress(const material *m, double la, double *N, double *dN)
+{
+    double x = (la - 1.0) * (m->model == MAT_NEO_HOOKE ? 6.0 * m->Ch : m->Et / (1.0 - m->nut));
+    for (int it = 0; it < 100; it++) {
+        double ls, Nt, d[4];
+        if (material_taut(m, x, la, &ls, &Nt, d) != 0 || !(d[0] > 0.0)) return -1;
+        double dx = (ls - la) / d[0];
+        x -= dx;
+        *dN = (1.0 - d[1]) / d[0];
+        if (fabs(dx) <= 1e-15 * fabs(x) + 1e-300) break;
+    }
+    *N = x;
+    return isfinite(x) ? 0 : -1;
+}
+
+int apex_state(const canopy_solver *S, double la, double p0, double s, double *y, double *dla,
+               double *dp)
+{
+    double N, dN, r, fE = pressure_shape(&S->pr, 1.0);
+    if (!(la > 0.0) || apex_stress(&S->mat, la, &N, &dN) != 0 || !(N > 0.0) || !(p0 > 0.0))
+        return -1;
+    geometry_eval(&S->geo, geometry_t_at(&S->geo, s), NULL, &r, NULL, NULL, NULL, NULL);
+    double pa = p0 * fE, kappa = pa * la / (2.0 * N), rb = la * r, x = kappa * rb;
+    if (!(x < 1.0)) return -1;
+    y[Y_RB] = rb;
+    y[Y_ZB] = 0.0;
+    y[Y_PHB] = asin(x);
+    y[Y_F] = N * r;
+    if (dla) {
+        double dk = pa / (2.0 * N) - pa * la * dN / (2.0 * N * N);
+        dla[0] = r;
+        dla[1] = (dk * rb + kappa * r) / sqrt(1.0 - x * x);
+        dla[2] = r * dN;
+    }
+    if (dp) {
+        double dk = fE * la / (2.0 * N);
+        dp[0] = 0.0;
+        dp[1] = dk * rb / sqrt(1.0 - x * x);
+        dp[2] = 0.0;
+    }
+    return 0;
+}
+
+int apex_values(const canopy_solver *S, double la, double p0, double *N, double *kappa)
+{
+    double dN;
+    if (apex_stress(&S->mat, la, N, &dN) != 0 || !(*N > 0.0)) return -1;
+    *kappa = p0 * pressure_shape(&S->pr, 1.0) * la / (2.0 * *N);
+    return 0;
+}
+
+double apex_handover(const canopy_solver *S, double la, double p0)
+{
+    double N, kappa, eta;
+    if (apex_values(S, la, p0, &N, &kappa) != 0) return 0.5 * S->geo.S;
+    /* phibar = asin(kappa la r(S - eta)) = eps: fixed point on eta */
+    double target = sin(S->set.apex_eps_phi) / (kappa * la);
+    eta = target;
+    for (int it = 0; it < 20; it++) {
+        double r;
+        if (eta > 0.5 * S->geo.S) eta = 0.5 * S->geo.S;
+        geometry_eval(&S->geo, geometry_t_at(&S->geo, S->geo.S - eta), NULL, &r, NULL, NULL, NULL,
+                      NULL);
+        eta *= target / r;
+    }
+    return S->geo.S - fmin(eta, 0.5 * S->geo.S);
+}
+
+/* The cap between E and Q for the held solution, as states with zbar
+   measured from Q, in the order of s given (descending from E). */
+int apex_sample_cap(canopy_solver *S, const double *sout, size_t n, sample_fn fn, void *user)
+{
+    double N, kappa, yQ[NY], y[NY];
+    double la = S->u[0], p0 = S->u[1], sQ = S->ms.s[0];
+    if (apex_values(S, la, p0, &N, &kappa) != 0 || apex_state(S, la, p0, sQ, yQ, NULL, NULL) != 0)
+        return set_error(S->errmsg, CANOPY_EINTEGRATE, "no apex state at lambda_a = %g", la);
+    meridian_set_apex(S->mer, N, la);
+    for (size_t i = 0; i < n; i++) {
+        double r;
+        geometry_eval(&S->geo, geometry_t_at(&S->geo, sout[i]), NULL, &r, NULL, NULL, NULL, NULL);
+        y[Y_RB] = la * r;
+        y[Y_PHB] = asin(fmin(kappa * y[Y_RB], 1.0));
+        y[Y_F] = N * r;
+        y[Y_ZB] = (cos(y[Y_PHB]) - cos(yQ[Y_PHB])) / kappa;
+        if (fn(user, sout[i], y, ZONE_TAUT)) return CANOPY_SUCCESS;
+    }
+    return CANOPY_SUCCESS;
+}
+
+double apex_cap_height(const canopy_solver *S)
+{
+    double N, kappa, yQ[NY];
+    if (apex_values(S, S->u[0], S->u[1], &N, &kappa) != 0 ||
+        apex_state(S, S->u[0], S->u[1], S->ms.s[0], yQ, NULL, NULL) != 0)
+        return NAN;
+    return (1.0 - cos(yQ[Y_PHB])) / kappa;
+}
+
+/* A cold start (formulation.md section 5): the same canopy with a small hole
+   (the top moved down by HOLE_FRACTION of the semi-axis c) is solved first;
+   its meridian is the initial guess for multiple shooting from the apex. */
+#define HOLE_FRACTION 0.005
+
+int apex_cold(canopy_solver *S, double P)
+{
+    canopy_scene *hs = canopy_scene_clone(S->scene);
+    if (!hs) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    hs->height = S->scene->z0 + S->scene->c * (1.0 - HOLE_FRACTION);
+    hs->solver.method = METHOD_AUTO;
+    hs->solver.direction = SHOOT_SKIRT;
+    canopy_solver *H = canopy_solver_alloc(hs);
+    canopy_result hr;
+    canopy_profile *hp = NULL;
+    int st;
+    if (!H) {
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hs));
+        goto done;
+    }
+    st = canopy_solve(H, P, &hr);
+    if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
+    if (st != CANOPY_SUCCESS || !hp) {
+        st = set_error(S->errmsg, st != CANOPY_SUCCESS ? st : CANOPY_ENOMEM,
+                       "apex start: the canopy with a small hole failed: %s",
+                       canopy_solver_errmsg(H));
+        goto done;
+    }
+    /* the small-load balance P = pi p (rb0^2 - rE^2) of identity 1 without
+       the hole gives p; the stretch at the ring approximates lambda_a */
+    double rb0 = hp->rbar[0], rEh = hp->rbar[hp->count - 1];
+    double la = hp->lambda_s[hp->count - 1];
+    double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
+    st = ms_apex_init(S, hp, P, la, p);
+    if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P);
+done:
+    canopy_profile_free(hp);
+    canopy_solver_free(H);
+    canopy_scene_free(hs);
+    return st;
+}

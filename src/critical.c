@@ -1,0 +1,348 @@
+/*
+ * Critical loads: the loads at which a wrinkle zone appears or vanishes.
+ *
+ * The indicator is the minimum over the meridian of the wrinkle margin
+ * g(s) = N_theta,taut - N_cr (formulation.md section 2): it is negative
+ * exactly when some part of the meridian is wrinkled, and, unlike the zone
+ * length (which grows like a square root from a birth), it varies smoothly
+ * and about linearly in P through a critical load. Inside a zone the margin
+ * is evaluated with the actual (non-physical, wrinkled) hoop stretch, which
+ * keeps it continuous there.
+ *
+ * The minimum of the result (over the 2001 output points of a solve) carries
+ * an error of order h^2 g'' and misses zones narrower than the spacing h, so
+ * each evaluation resamples the held solution densely around that minimum
+ * and refines it by a parabola through the three smallest samples.
+ *
+ * Driver: a geometric scan of the range by incremental loading; a sign
+ * change of the indicator between two scan loads is located by a safeguarded
+ * Illinois (regula falsi) iteration in log P; a change in the number of zones
+ * while the canopy stays wrinkled (a second zone born or one of several dying)
+ * is located by bisection on the zone count.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Width in log P below which a bracket counts as located (relative accuracy
+   of the loads, well inside the documented 1e-6). */
+#define ROOT_XTOL 1e-8
+/* Iterations allowed to one root (Illinois or bisection). */
+#define ROOT_MAX_ITERS 200
+/* Dense resampling around the minimum of the result: half-width in units of
+   S and number of points. The result's grid has spacing S / 2000. */
+#define WINDOW_HALF 1e-3
+#define WINDOW_POINTS 401
+/* Zone count changes searched for between two neighbouring loads. */
+#define MAX_COUNT_CHANGES 16
+
+/* ---- indicator ------------------------------------------------------------------ */
+
+typedef struct {
+    const canopy_solver *S;
+    size_t n, cap;
+    double *s, *g;
+    int bad;
+} window_acc;
+
+static int window_sample(void *user, double s, const double *y, int zone)
+{
+    window_acc *a = user;
+    point_values pv;
+    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+        a->bad = 1;
+        return 1;
+    }
+    if (a->n < a->cap) {
+        a->s[a->n] = s;
+        a->g[a->n] = pv.margin;
+        a->n++;
+    }
+    return 0;
+}
+
+/* Minimum of the parabola through three points, when it lies between the
+   outer two; else the smallest of the three values. */
+static void parabola_min(const double *s, const double *g, double *gmin, double *smin)
+{
+    double d1 = (g[1] - g[0]) / (s[1] - s[0]), d2 = (g[2] - g[1]) / (s[2] - s[1]);
+    double c = (d2 - d1) / (s[2] - s[0]); /* half the second derivative */
+    *gmin = g[1], *smin = s[1];
+    if (!(c > 0.0)) return;
+    /* Newton form g = g0 + d1 (x - s0) + c (x - s0)(x - s1) */
+    double sv = 0.5 * (s[0] + s[1]) - d1 / (2.0 * c);
+    if (!(sv > fmin(s[0], s[2]) && sv < fmax(s[0], s[2]))) return;
+    double gv = g[0] + d1 * (sv - s[0]) + c * (sv - s[0]) * (sv - s[1]);
+    if (gv < *gmin) *gmin = gv, *smin = sv;
+}
+
+/* The minimum of the margin over the held solution, refined around s0 (the
+   minimum over the result's points, of value g0). */
+static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, double *smin)
+{
+    *gmin = g0, *smin = s0;
+    if (S->set.method == METHOD_MARCH) return CANOPY_SUCCESS; /* its own grid only */
+    const double len = S->geo.S, w = WINDOW_HALF * len;
+    double lo = fmax(0.0, s0 - w), hi = fmin(len, s0 + w);
+    if (!(hi > lo)) return CANOPY_SUCCESS;
+    double *buf = malloc((size_t)(WINDOW_POINTS + 3 * WINDOW_POINTS) * sizeof *buf);
+    if (!buf) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    double *sout = buf, *ss = buf + WINDOW_POINTS, *gg = ss + 3 * WINDOW_POINTS / 2;
+    int down = S->set.direction == SHOOT_RING && !S->ms_active;
+    for (int i = 0; i < WINDOW_POINTS; i++) {
+        int k = down ? WINDOW_POINTS - 1 - i : i;
+        sout[i] = lo + (hi - lo) * k / (WINDOW_POINTS - 1);
+    }
+    window_acc a = {S, 0, 3 * WINDOW_POINTS / 2, ss, gg, 0};
+    int st = solution_sample(S, sout, WINDOW_POINTS, window_sample, &a, NULL);
+    if (st == CANOPY_SUCCESS && a.bad)
+        st = set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a resampled point");
+    if (st == CANOPY_SUCCESS && a.n > 0) {
+        size_t k = 0;
+        for (size_t i = 1; i < a.n; i++)
+            if (gg[i] < gg[k]) k = i;
+        if (gg[k] < *gmin) *gmin = gg[k], *smin = ss[k];
+        /* neighbours distinct in s (an interface is reported twice) */
+        size_t i0 = k, i2 = k;
+        while (i0 > 0 && ss[i0] == ss[k])
+            i0--;
+        while (i2 + 1 < a.n && ss[i2] == ss[k])
+            i2++;
+        if (ss[i0] != ss[k] && ss[i2] != ss[k]) {
+            const double s3[3] = {ss[i0], ss[k], ss[i2]}, g3[3] = {gg[i0], gg[k], gg[i2]};
+            double gv, sv;
+            parabola_min(s3, g3, &gv, &sv);
+            if (gv < *gmin) *gmin = gv, *smin = sv;
+        }
+    }
+    free(buf);
+    return st;
+}
+
+/* The state of the canopy at one load. */
+typedef struct {
+    double P, x; /* load and its logarithm */
+    double g, s; /* refined minimum margin and where */
+    int count;   /* zones: at least 1 when g < 0, 0 when g >= 0 */
+    int nzones;
+    double zones[CANOPY_MAX_ZONES][2];
+} probe;
+
+static int probe_at(canopy_solver *S, double P, probe *pb)
+{
+    canopy_result r;
+    int st = canopy_solve(S, P, &r);
+    if (st == CANOPY_SUCCESS)
+        st = refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, &pb->g, &pb->s);
+    if (st != CANOPY_SUCCESS) return st;
+    pb->P = P;
+    pb->x = log(P);
+    pb->nzones = r.nzones;
+    memcpy(pb->zones, r.zones, sizeof r.zones);
+    pb->count = pb->g < 0.0 ? (r.nzones > 1 ? r.nzones : 1) : 0;
+    return CANOPY_SUCCESS;
+}
+
+/* ---- event list ----------------------------------------------------------------- */
+
+typedef struct {
+    canopy_critical_load *v;
+    size_t n, cap;
+} event_list;
+
+static int push_event(canopy_solver *S, event_list *ev, double P, double s, int event)
+{
+    if (ev->n == ev->cap) {
+        size_t cap = ev->cap ? 2 * ev->cap : 16;
+        canopy_critical_load *v = realloc(ev->v, cap * sizeof *v);
+        if (!v) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        ev->v = v, ev->cap = cap;
+    }
+    ev->v[ev->n].load = P;
+    ev->v[ev->n].s = s;
+    ev->v[ev->n].event = event;
+    ev->n++;
+    return CANOPY_SUCCESS;
+}
+
+static int by_load(const void *a, const void *b)
+{
+    double x = ((const canopy_critical_load *)a)->load, y = ((const canopy_critical_load *)b)->load;
+    return (x > y) - (x < y);
+}
+
+/* ---- root location -------------------------------------------------------------- */
+
+/* Where the zone count differs between two neighbouring probes: the
+   smallest zone of the probe with more zones (the one being born or dying),
+   or the smallest taut gap between its zones (a zone splitting or two
+   merging), whichever is smaller. */
+static double change_location(const probe *a, const probe *b)
+{
+    const probe *m = a->nzones >= b->nzones ? a : b;
+    if (m->nzones == 0) return a->s;
+    double best = INFINITY, s = m->s;
+    for (int i = 0; i < m->nzones && i < CANOPY_MAX_ZONES; i++) {
+        double len = m->zones[i][1] - m->zones[i][0];
+        if (len < best) best = len, s = 0.5 * (m->zones[i][0] + m->zones[i][1]);
+        if (i + 1 < m->nzones && i + 1 < CANOPY_MAX_ZONES) {
+            double gap = m->zones[i + 1][0] - m->zones[i][1];
+            if (gap < best) best = gap, s = 0.5 * (m->zones[i][1] + m->zones[i + 1][0]);
+        }
+    }
+    return s;
+}
+
+/* Bisection in log P on the zone count between a and b (a.P < b.P, both
+   wrinkled, different counts): every change found is an event. */
+static int locate_count_changes(canopy_solver *S, probe a, const probe *b, event_list *ev)
+{
+    for (int k = 0; k < MAX_COUNT_CHANGES && a.count != b->count; k++) {
+        probe lo = a, hi = *b, m;
+        for (int it = 0; it < ROOT_MAX_ITERS && hi.x - lo.x > ROOT_XTOL; it++) {
+            int st = probe_at(S, exp(0.5 * (lo.x + hi.x)), &m);
+            if (st != CANOPY_SUCCESS) return st;
+            if (m.count == lo.count)
+                lo = m;
+            else
+                hi = m;
+        }
+        int st = push_event(S, ev, sqrt(lo.P * hi.P), change_location(&lo, &hi),
+                            hi.count > lo.count ? +1 : -1);
+        if (st != CANOPY_SUCCESS) return st;
+        a = hi;
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* The root of the indicator between a and b (a.P < b.P, g of opposite
+   signs): Illinois steps in log P, kept at least ROOT_XTOL / 2 inside the
+   bracket, with a bisection whenever two steps did not halve it. On return
+   *lo and *hi are the final bracket (lo on the side of a). */
+static int locate_margin_root(canopy_solver *S, const probe *a, const probe *b, probe *lo,
+                              probe *hi)
+{
+    *lo = *a, *hi = *b;
+    double glo = lo->g, ghi = hi->g, width_before = INFINITY;
+    int side = 0, bisect = 0;
+    for (int it = 0; it < ROOT_MAX_ITERS && hi->x - lo->x > ROOT_XTOL; it++) {
+        double w = hi->x - lo->x, x;
+        if (bisect) {
+            x = 0.5 * (lo->x + hi->x);
+        } else {
+            x = lo->x - glo * w / (ghi - glo);
+            x = fmax(lo->x + 0.5 * ROOT_XTOL, fmin(hi->x - 0.5 * ROOT_XTOL, x));
+            if (!isfinite(x)) x = 0.5 * (lo->x + hi->x);
+        }
+        probe m;
+        int st = probe_at(S, exp(x), &m);
+        if (st != CANOPY_SUCCESS) return st;
+        if ((m.g < 0.0) == (lo->g < 0.0)) {
+            *lo = m, glo = m.g;
+            if (side == -1) ghi *= 0.5; /* Illinois: the stale end loses weight */
+            side = -1;
+        } else {
+            *hi = m, ghi = m.g;
+            if (side == +1) glo *= 0.5;
+            side = +1;
+        }
+        if (m.g == 0.0) {
+            *lo = *hi = m;
+            break;
+        }
+        /* every other step must halve the bracket, else bisect next */
+        if (it % 2 == 1) {
+            bisect = hi->x - lo->x > 0.5 * width_before;
+            width_before = hi->x - lo->x;
+        } else if (it == 0) {
+            width_before = w;
+        }
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* All events between two neighbouring scan probes. */
+static int events_between(canopy_solver *S, const probe *a, const probe *b, event_list *ev)
+{
+    int wa = a->g < 0.0, wb = b->g < 0.0;
+    if (!wa && !wb) return CANOPY_SUCCESS;
+    if (wa && wb) return a->count != b->count ? locate_count_changes(S, *a, b, ev) : 0;
+    probe lo, hi;
+    int st = locate_margin_root(S, a, b, &lo, &hi);
+    if (st != CANOPY_SUCCESS) return st;
+    const probe *best = fabs(lo.g) <= fabs(hi.g) ? &lo : &hi;
+    st = push_event(S, ev, exp(0.5 * (lo.x + hi.x)), best->s, wb ? +1 : -1);
+    if (st != CANOPY_SUCCESS) return st;
+    /* more zones on the wrinkled side than the one born at the root */
+    if (wa && lo.count != a->count) return locate_count_changes(S, *a, &lo, ev);
+    if (wb && hi.count != b->count) return locate_count_changes(S, hi, b, ev);
+    return CANOPY_SUCCESS;
+}
+
+/* ---- driver --------------------------------------------------------------------- */
+
+int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critical_load *out,
+                    size_t cap, size_t *count)
+{
+    if (count) *count = 0;
+    if (!count || (cap > 0 && !out))
+        return set_error(S->errmsg, CANOPY_EINVAL, "canopy_critical: count and out must be given");
+    if (!(P_from > 0.0) || !isfinite(P_from) || !(P_to > P_from) || !isfinite(P_to))
+        return set_error(S->errmsg, CANOPY_EINVAL,
+                         "critical loads: the range [%g, %g] must satisfy 0 < P_from < P_to < inf",
+                         P_from, P_to);
+    event_list ev = {NULL, 0, 0};
+    int first = CANOPY_SUCCESS;
+    char first_msg[ERRMSG_LEN] = "";
+    probe prev;
+    int have_prev = 0;
+    for (int i = 0; i < CANOPY_CRITICAL_SCAN; i++) {
+        double t = (double)i / (CANOPY_CRITICAL_SCAN - 1);
+        double P = i == CANOPY_CRITICAL_SCAN - 1 ? P_to : P_from * pow(P_to / P_from, t);
+        probe cur;
+        int st = probe_at(S, P, &cur);
+        if (st == CANOPY_SUCCESS && have_prev) {
+            st = events_between(S, &prev, &cur, &ev);
+            /* the root search leaves the solver elsewhere: back to the scan */
+            if (st == CANOPY_SUCCESS && S->P != cur.P) st = probe_at(S, P, &cur);
+        }
+        if (st == CANOPY_ENOMEM) {
+            free(ev.v);
+            return st;
+        }
+        if (st != CANOPY_SUCCESS) {
+            if (first == CANOPY_SUCCESS) {
+                first = st;
+                snprintf(first_msg, sizeof first_msg, "%s", S->errmsg);
+            }
+            continue; /* the neighbours of a failed load bracket across it */
+        }
+        prev = cur;
+        have_prev = 1;
+    }
+    qsort(ev.v, ev.n, sizeof *ev.v, by_load);
+    for (size_t i = 0; i < ev.n && i < cap; i++)
+        out[i] = ev.v[i];
+    *count = ev.n;
+    free(ev.v);
+    if (first != CANOPY_SUCCESS)
+        return set_error(S->errmsg, first, "critical loads: %s (events near it may be missing)",
+                         first_msg);
+    return CANOPY_SUCCESS;
+}
+
+int canopy_wrinkle_margin(canopy_solver *S, double *margin, double *s)
+{
+    if (S->set.method == METHOD_MARCH)
+        return set_error(
+            S->errmsg, CANOPY_EUNSUPPORTED,
+            "the refined wrinkle margin needs solver.method = auto, single or multiple");
+    if (!S->have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
+    canopy_result r;
+    memset(&r, 0, sizeof r);
+    int st = solution_results(S, &r);
+    if (st != CANOPY_SUCCESS) return st;
+    return refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, margin, s);
+}
