@@ -186,11 +186,13 @@ void meridian_free(meridian *m);
 
 /* Integrates from sa to sb starting at y0 (NY values) with
    pressure magnitude p0, the zone taken from the state. yout receives the
-   NYS values at sb (sensitivities relative to sa); sb < sa integrates
+   NYS values at sb with the sensitivities relative to sa when sens is set,
+   else NY values (a cheaper integration); sb < sa integrates
    downwards. Outputs at sout[0..nout) (ordered from sa to sb) go to fn. On failure returns a
    negative status with a message in err naming s and the cause. */
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
-                     const double *sout, size_t nout, sample_fn fn, void *user, char *err);
+                     int sens, const double *sout, size_t nout, sample_fn fn, void *user,
+                     char *err);
 
 /* The zone a state belongs to and its pointwise values at arclength s. */
 int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);

@@ -40,9 +40,11 @@ struct meridian {
     const pressure *pr;
     const solver_settings *set;
     SUNContext ctx;
-    void *cvode;
-    N_Vector y, ytmp;
-    SUNNonlinearSolver nls;
+    struct integrator {
+        void *cvode;
+        N_Vector y, ytmp;
+        SUNNonlinearSolver nls;
+    } full, plain, *cur; /* with and without the sensitivities */
     double p0;
     int zone;
     double apex_N, apex_lambda; /* limits at r = 0 */
@@ -105,6 +107,10 @@ static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
     f[Y_PHB] = fphb;
     f[Y_F] = -Nt * c;
 
+    if (m->cur != &m->full) {
+        m->nrhs++;
+        return 0;
+    }
     /* Jacobian A of (f_rb, f_phb, f_F) with respect to (rb, phb, F):
        N_s depends on F, lambda_theta on rb, both through 1/r. */
     double ls_rb = d[1] / r, ls_F = d[0] / r, Nt_rb = d[3] / r, Nt_F = d[2] / r;
@@ -146,6 +152,38 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
     return 0;
 }
 
+/* One CVODE instance for n states: NYS with the sensitivities, which then
+   take part in the error control (a sensitivity integrated on steps chosen
+   for the state alone is not accurate enough for Newton at small loads), or
+   NY without them, for the cheap shots of bracketing. */
+static int integrator_init(meridian *m, struct integrator *it, int n)
+{
+    const solver_settings *set = m->set;
+    it->y = N_VNew_Serial(n, m->ctx);
+    it->ytmp = N_VNew_Serial(n, m->ctx);
+    if (!it->y || !it->ytmp) return -1;
+    N_VConst(0.0, it->y);
+    it->cvode = CVodeCreate(CV_ADAMS, m->ctx);
+    if (!it->cvode) return -1;
+    COMPAT_SILENCE_CVODE(it->cvode);
+    if (CVodeInit(it->cvode, rhs, 0.0, it->y) != CV_SUCCESS) return -1;
+    if (CVodeSStolerances(it->cvode, set->rtol, set->atol) != CV_SUCCESS) return -1;
+    if (CVodeSetUserData(it->cvode, m) != CV_SUCCESS) return -1;
+    if (CVodeSetMaxNumSteps(it->cvode, set->max_steps) != CV_SUCCESS) return -1;
+    if (CVodeRootInit(it->cvode, NROOTS, roots) != CV_SUCCESS) return -1;
+    it->nls = SUNNonlinSol_FixedPoint(it->y, 0, m->ctx);
+    if (!it->nls || CVodeSetNonlinearSolver(it->cvode, it->nls) != CV_SUCCESS) return -1;
+    return 0;
+}
+
+static void integrator_free(struct integrator *it)
+{
+    if (it->cvode) CVodeFree(&it->cvode);
+    if (it->nls) SUNNonlinSolFree(it->nls);
+    if (it->y) N_VDestroy(it->y);
+    if (it->ytmp) N_VDestroy(it->ytmp);
+}
+
 meridian *meridian_alloc(const geometry *g, const material *mat, const pressure *pr,
                          const solver_settings *set, char *err)
 {
@@ -156,20 +194,8 @@ meridian *meridian_alloc(const geometry *g, const material *mat, const pressure 
     }
     m->geo = g, m->mat = mat, m->pr = pr, m->set = set;
     if (compat_context_create(&m->ctx) != 0) goto fail;
-    m->y = N_VNew_Serial(NYS, m->ctx);
-    m->ytmp = N_VNew_Serial(NYS, m->ctx);
-    if (!m->y || !m->ytmp) goto fail;
-    N_VConst(0.0, m->y);
-    m->cvode = CVodeCreate(CV_ADAMS, m->ctx);
-    if (!m->cvode) goto fail;
-    COMPAT_SILENCE_CVODE(m->cvode);
-    if (CVodeInit(m->cvode, rhs, 0.0, m->y) != CV_SUCCESS) goto fail;
-    if (CVodeSStolerances(m->cvode, set->rtol, set->atol) != CV_SUCCESS) goto fail;
-    if (CVodeSetUserData(m->cvode, m) != CV_SUCCESS) goto fail;
-    if (CVodeSetMaxNumSteps(m->cvode, set->max_steps) != CV_SUCCESS) goto fail;
-    if (CVodeRootInit(m->cvode, NROOTS, roots) != CV_SUCCESS) goto fail;
-    m->nls = SUNNonlinSol_FixedPoint(m->y, 0, m->ctx);
-    if (!m->nls || CVodeSetNonlinearSolver(m->cvode, m->nls) != CV_SUCCESS) goto fail;
+    if (integrator_init(m, &m->full, NYS) != 0 || integrator_init(m, &m->plain, NY) != 0) goto fail;
+    m->cur = &m->full;
     return m;
 fail:
     set_error(err, CANOPY_ESUNDIALS, "could not set up CVODE");
@@ -180,10 +206,8 @@ fail:
 void meridian_free(meridian *m)
 {
     if (!m) return;
-    if (m->cvode) CVodeFree(&m->cvode);
-    if (m->nls) SUNNonlinSolFree(m->nls);
-    if (m->y) N_VDestroy(m->y);
-    if (m->ytmp) N_VDestroy(m->ytmp);
+    integrator_free(&m->full);
+    integrator_free(&m->plain);
     if (m->ctx) SUNContext_Free(&m->ctx);
     free(m);
 }
@@ -191,7 +215,7 @@ void meridian_free(meridian *m)
 static void accumulate(meridian *m)
 {
     long nst = 0;
-    CVodeGetNumSteps(m->cvode, &nst);
+    CVodeGetNumSteps(m->cur->cvode, &nst);
     m->nsteps += nst;
 }
 
@@ -227,8 +251,8 @@ static int emit(meridian *m, double dir, double s, const double *sout, size_t no
                 sample_fn fn, void *user, int *stop)
 {
     while (*k < nout && dir * (s - sout[*k]) >= 0.0) {
-        if (CVodeGetDky(m->cvode, sout[*k], 0, m->ytmp) != CV_SUCCESS) return -1;
-        if (fn(user, sout[*k], N_VGetArrayPointer(m->ytmp), m->zone)) {
+        if (CVodeGetDky(m->cur->cvode, sout[*k], 0, m->cur->ytmp) != CV_SUCCESS) return -1;
+        if (fn(user, sout[*k], N_VGetArrayPointer(m->cur->ytmp), m->zone)) {
             *stop = 1;
             return 0;
         }
@@ -238,12 +262,16 @@ static int emit(meridian *m, double dir, double s, const double *sout, size_t no
 }
 
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
-                     const double *sout, size_t nout, sample_fn fn, void *user, char *err)
+                     int sens, const double *sout, size_t nout, sample_fn fn, void *user, char *err)
 {
-    double *y = N_VGetArrayPointer(m->y);
-    memset(y, 0, NYS * sizeof *y);
+    m->cur = sens ? &m->full : &m->plain;
+    void *cv = m->cur->cvode;
+    N_Vector yv = m->cur->y;
+    double *y = N_VGetArrayPointer(yv);
+    int ny = sens ? NYS : NY;
+    memset(y, 0, (size_t)ny * sizeof *y);
     memcpy(y, y0, NY * sizeof *y);
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; sens && i < 3; i++)
         y[Y_PHI + 4 * i] = 1.0;
     m->p0 = p0;
     m->zone = meridian_zone_of(m, sa, y);
@@ -252,16 +280,15 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
     if (!fn) nout = 0;
-    if (CVodeReInit(m->cvode, sa, m->y) != CV_SUCCESS ||
-        CVodeSetStopTime(m->cvode, sb) != CV_SUCCESS)
+    if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, sb) != CV_SUCCESS)
         return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
     while (k < nout && dir * (sout[k] - sa) <= 0.0) {
         if (fn(user, sout[k], y, m->zone)) return CANOPY_SUCCESS;
         k++;
     }
     for (;;) {
-        int flag = CVode(m->cvode, sb, m->y, &s, CV_ONE_STEP);
-        y = N_VGetArrayPointer(m->y);
+        int flag = CVode(cv, sb, yv, &s, CV_ONE_STEP);
+        y = N_VGetArrayPointer(yv);
         if (flag < 0) {
             accumulate(m);
             return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
@@ -274,7 +301,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         if (stop) break;
         if (flag == CV_ROOT_RETURN) {
             int info[NROOTS];
-            CVodeGetRootInfo(m->cvode, info);
+            CVodeGetRootInfo(cv, info);
             if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH]) {
                 accumulate(m);
                 return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
@@ -295,15 +322,14 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
             m->zone = m->zone == ZONE_TAUT ? ZONE_WRINKLED : ZONE_TAUT;
             if (fn && fn(user, s, y, m->zone)) break;
             accumulate(m);
-            if (CVodeReInit(m->cvode, s, m->y) != CV_SUCCESS ||
-                CVodeSetStopTime(m->cvode, sb) != CV_SUCCESS)
+            if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, sb) != CV_SUCCESS)
                 return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", s);
             continue;
         }
         if (dir * (s - sb) >= 0.0) break;
     }
     accumulate(m);
-    if (yout) memcpy(yout, y, NYS * sizeof *y);
+    if (yout) memcpy(yout, y, (size_t)ny * sizeof *y);
     return CANOPY_SUCCESS;
 }
 

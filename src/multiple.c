@@ -72,7 +72,7 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
         if (segment_start(S, u, k, P, 0.0, y0, d0, &p) != 0)
             return set_error(S->shot_err, CANOPY_EINTEGRATE, "no start state for %s = %.6g",
                              ms->apex ? "lambda_a" : "lambda_theta0", u[0]);
-        int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, NULL, 0, NULL, NULL,
+        int st = meridian_segment(S->mer, p, ms->s[k], ms->s[k + 1], y0, y, 1, NULL, 0, NULL, NULL,
                                   S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
         const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
@@ -400,7 +400,7 @@ int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, v
         while (j < nout && (dir * (sout[j] - end) < 0.0 || (last && dir * (sout[j] - end) <= 0.0)))
             j++;
         segment_start(S, ms->u, k, S->P, k == 0 ? 0.0 : y[Y_ZB], y0, d0, &p);
-        int st = meridian_segment(S->mer, p, ms->s[k], end, y0, y, sout + i, j - i, fn, user,
+        int st = meridian_segment(S->mer, p, ms->s[k], end, y0, y, 1, sout + i, j - i, fn, user,
                                   S->shot_err);
         if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
         i = j;

@@ -52,7 +52,7 @@ int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn
         } else {
             skirt_state(S, S->P, S->u[0], y0, NULL);
         }
-        st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, sout, nout, fn, user, S->shot_err);
+        st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, 1, sout, nout, fn, user, S->shot_err);
         if (st != CANOPY_SUCCESS)
             st = set_error(S->errmsg, st, "%s", S->shot_err);
         else if (yend)

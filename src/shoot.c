@@ -64,7 +64,8 @@ static int shot(canopy_solver *S, double P, double lt0, double p0, double *f, do
     if (skirt_state(S, P, lt0, y0, dy0) != 0)
         return set_error(S->shot_err, CANOPY_EINTEGRATE,
                          "lambda_theta0 = %.6g puts the skirt outside the cords (rbar0 >= L)", lt0);
-    int st = meridian_segment(S->mer, p0, 0.0, S->geo.S, y0, yE, NULL, 0, NULL, NULL, S->shot_err);
+    int st =
+        meridian_segment(S->mer, p0, 0.0, S->geo.S, y0, yE, 1, NULL, 0, NULL, NULL, S->shot_err);
     if (st != CANOPY_SUCCESS) return st;
     double rE = S->geo.rE, rb = yE[Y_RB], phb = yE[Y_PHB], F = yE[Y_F];
     double k = 2.0 * M_PI / P, sn = sin(phb), cs = cos(phb);
@@ -124,7 +125,8 @@ static int shot_down(canopy_solver *S, double P, double FE, double p0, double *f
                      double *yC)
 {
     double yE[NY] = {S->geo.rE, 0.0, 0.0, FE}, y[NYS];
-    int st = meridian_segment(S->mer, p0, S->geo.S, 0.0, yE, y, NULL, 0, NULL, NULL, S->shot_err);
+    int st =
+        meridian_segment(S->mer, p0, S->geo.S, 0.0, yE, y, 1, NULL, 0, NULL, NULL, S->shot_err);
     if (st != CANOPY_SUCCESS) return st;
     if (yC) memcpy(yC, y, NY * sizeof *y);
     const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
@@ -147,8 +149,8 @@ static int refine_ring_down(canopy_solver *S)
     double y0[NY], yE[NYS], yC[NY], f[2], fnorm;
     int iters;
     skirt_state(S, S->P, S->u[0], y0, NULL);
-    int st =
-        meridian_segment(S->mer, S->u[1], 0.0, S->geo.S, y0, yE, NULL, 0, NULL, NULL, S->shot_err);
+    int st = meridian_segment(S->mer, S->u[1], 0.0, S->geo.S, y0, yE, 0, NULL, 0, NULL, NULL,
+                              S->shot_err);
     if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
     double u[2] = {yE[Y_F], S->u[1]}, scale[2] = {yE[Y_F], S->u[1]};
     S->cur_P = S->P;
@@ -258,9 +260,12 @@ static double mean_pressure_shape(const canopy_solver *S)
    bisection safe. */
 static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
 {
-    double f[2] = {0.0, 0.0};
-    int st = shot(S, P, lt0, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), f, NULL, NULL);
-    return st == CANOPY_SUCCESS ? f[0] : -1.0;
+    double y0[NY], yE[NY];
+    if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
+    /* without sensitivities: only the sign and size of the residual count */
+    int st = meridian_segment(S->mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0, S->geo.S, y0,
+                              yE, 0, NULL, 0, NULL, NULL, S->shot_err);
+    return st == CANOPY_SUCCESS ? yE[Y_RB] / S->geo.rE - 1.0 : -1.0;
 }
 
 /* A starting lambda_theta0 for Newton: an expanding search from 1 for a sign

@@ -125,7 +125,9 @@ END_TEST
 START_TEST(the_apex_cap_error_should_vanish_as_eps_phi_tends_to_zero)
 {
     const char *eps[] = {"0.1", "0.03", "0.01", "0.003"};
-    canopy_result ref = solve_apex(0.3, "solver.apex_eps_phi", "1e-5", "1e-11");
+    /* (below about 1e-4 the cap is so small that the relative precision of
+       r(s) near the pole, about 1e-13 / r, becomes the floor) */
+    canopy_result ref = solve_apex(0.3, "solver.apex_eps_phi", "1e-4", "1e-11");
     double prev_p = INFINITY, prev_l = INFINITY;
     for (int k = 0; k < 4; k++) {
         canopy_result r = solve_apex(0.3, "solver.apex_eps_phi", eps[k], "1e-11");
