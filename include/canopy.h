@@ -87,6 +87,46 @@ const char *canopy_scene_errmsg(const canopy_scene *scene);
 /* The load P of the scene's [load] section. */
 double canopy_scene_load_P(const canopy_scene *scene);
 
+/* ---- user-supplied models: the built-in shapes, pressures and material laws
+   are implemented through these same callbacks. A callback returns 0 on
+   success and nonzero when it cannot evaluate (the solver then treats the
+   state as inadmissible). The library never frees user data; it must outlive
+   every solver made from the scene. */
+
+/* An undeformed meridian as a regular curve x(t) = (z(t), r(t)), t in
+   [t0, t1], t0 at the skirt C: fills x, dx = x'(t) and ddx = x''(t). r must
+   be positive on [t0, t1] (a canopy with a hole). */
+typedef int (*canopy_shape_fn)(double t, double x[2], double dx[2], double ddx[2], void *user);
+
+/* Replaces [shape] with a user curve. Returns CANOPY_EINVAL if t1 <= t0 or fn
+   is NULL. */
+int canopy_scene_set_shape(canopy_scene *scene, canopy_shape_fn fn, double t0, double t1,
+                           void *user);
+
+/* The shape f(chi) of the pressure p(s) = p0 f(s/S), chi in [0, 1], eq. (44);
+   f >= 0, not identically 0. */
+typedef double (*canopy_pressure_fn)(double chi, void *user);
+
+/* Replaces [pressure] with a user distribution. */
+int canopy_scene_set_pressure(canopy_scene *scene, canopy_pressure_fn fn, void *user);
+
+/* A membrane law in the form the meridian equations use (paper (12)-(16)):
+   taut: lambda_s and N_theta at given (N_s, lambda_theta), with
+   d[0] = dls/dNs, d[1] = dls/dlt, d[2] = dNt/dNs, d[3] = dNt/dlt;
+   wrinkled: lambda_s and dls/dNs at given N_s when N_theta = N_cr. N_theta
+   must increase with lambda_theta at fixed N_s (the wrinkle test relies on
+   it). modulus is the small-strain stiffness E h, for node placement. */
+typedef struct {
+    int (*taut)(double Ns, double lt, double *ls, double *Nt, double d[4], void *user);
+    int (*wrinkled)(double Ns, double N_cr, double *ls, double *dls, void *user);
+    double modulus;
+    void *user;
+} canopy_material_law;
+
+/* Replaces the [material] law (N_cr stays the scene's material.N_cr); the
+   struct is copied. Returns CANOPY_EINVAL for a NULL callback or modulus <= 0. */
+int canopy_scene_set_material(canopy_scene *scene, const canopy_material_law *law);
+
 /* ------------------------------------------------------------------------ */
 /* Solver                                                                    */
 

@@ -193,7 +193,8 @@ sweep() {
         local json
         json=$(timeout "$CANOPY_TIMEOUT" "$canopy" critical "$scenes/$scene.ini" "$@" \
             --loads "$P_min:$P_max" --json 2>/dev/null)
-        for pc in $(printf '%s\n' "$json" | grep -oE '[0-9]+\.?[0-9]*([eE][-+]?[0-9]+)?' |
+        # Only the "load" values (each row also has "s", which is no load).
+        for pc in $(printf '%s\n' "$json" | grep -oE '"load": *[-+0-9.eE]+' | sed 's/.*: *//' |
             awk -v a="$P_min" -v b="$P_max" '$1 > a && $1 < b'); do
             crit+=("$(awk -v p="$pc" 'BEGIN { printf "%.9g %.9g", p * 0.98, p * 1.02 }')")
         done

@@ -25,7 +25,7 @@
    lambda_s = lambda_theta), and dN_a/dla, by Newton on lambda_s(N, la) = la. */
 static int apex_stress(const material *m, double la, double *N, double *dN)
 {
-    double x = (la - 1.0) * (m->model == MAT_NEO_HOOKE ? 6.0 * m->Ch : m->Et / (1.0 - m->nut));
+    double x = (la - 1.0) * (m->model == MAT_HOOKE ? m->Et / (1.0 - m->nut) : 2.0 * m->law.modulus);
     for (int it = 0; it < 100; it++) {
         double ls, Nt, d[4];
         if (material_taut(m, x, la, &ls, &Nt, d) != 0 || !(d[0] > 0.0)) return -1;

@@ -27,9 +27,9 @@ int set_error(char *buf, int status, const char *fmt, ...) PRINTF_LIKE(3, 4);
 
 /* ---- scene ---------------------------------------------------------------- */
 
-enum shape_type { SHAPE_NONE = 0, SHAPE_PARABOLA, SHAPE_ELLIPSE, SHAPE_TABLE };
-enum material_model { MAT_HOOKE = 0, MAT_NEO_HOOKE };
-enum pressure_dist { PRES_UNIFORM = 0, PRES_TABLE };
+enum shape_type { SHAPE_NONE = 0, SHAPE_PARABOLA, SHAPE_ELLIPSE, SHAPE_TABLE, SHAPE_USER };
+enum material_model { MAT_HOOKE = 0, MAT_NEO_HOOKE, MAT_USER };
+enum pressure_dist { PRES_UNIFORM = 0, PRES_TABLE, PRES_USER };
 enum solve_method { METHOD_AUTO = 0, METHOD_SINGLE, METHOD_MULTIPLE, METHOD_MARCH };
 enum shoot_direction { SHOOT_SKIRT = 0, SHOOT_RING };
 
@@ -79,6 +79,13 @@ struct canopy_scene {
     double P;
     /* [solver] */
     solver_settings solver;
+    /* user-supplied models (canopy_scene_set_shape and friends) */
+    canopy_shape_fn shape_fn;
+    double shape_t0, shape_t1;
+    void *shape_user;
+    canopy_pressure_fn pressure_fn;
+    void *pressure_user;
+    canopy_material_law law;
     char errmsg[ERRMSG_LEN];
 };
 
@@ -89,6 +96,8 @@ struct canopy_scene {
    0 and infinity (the ellipse uses its eccentric angle). */
 typedef struct {
     int type;
+    canopy_shape_fn fn; /* the curve: a built-in or the user's */
+    void *user;
     double a, b, c, R, z0, Z;
     double t0, t1;
     /* cubic spline for tables: knots z, values r, second derivatives m */
@@ -126,6 +135,7 @@ typedef struct {
     double Es, Et, nus, nut; /* orthotropic Hookean moduli (isotropic: Es = Et) */
     double Ch;
     double Ncr;
+    canopy_material_law law; /* the law: a built-in or the user's */
 } material;
 
 void material_init(material *m, const canopy_scene *sc);
@@ -145,7 +155,9 @@ int material_wrinkled(const material *m, double Ns, double *ls, double *dls);
 typedef struct {
     int dist;
     size_t n;
-    double *x, *f, *d; /* PCHIP knots, values, slopes */
+    double *x, *f, *d;     /* PCHIP knots, values, slopes */
+    canopy_pressure_fn fn; /* the shape: a built-in or the user's */
+    void *user;
 } pressure;
 
 int pressure_init(pressure *pr, const canopy_scene *sc, char *err);
@@ -289,7 +301,7 @@ struct canopy_solver {
     newton *nw2, *nw1;
     double r0;    /* skirt radius */
     double fmean; /* area-weighted mean of the pressure shape */
-    double cond;  /* |d lambda_theta(E) / d lambda_theta0| of the last single shot */
+    double cond;  /* sensitivity of the last single-shooting root (shoot.c) */
     int ms_active;
     int apex; /* a canopy without a hole */
     multishoot ms;

@@ -54,40 +54,45 @@ static void spline_eval(const geometry *g, double z, double *r, double *rz, doub
     if (rzz) *rzz = A * m0 + B * m1;
 }
 
+/* The built-in curves, with the contract of canopy_shape_fn and the
+   geometry record as their data. */
+static int builtin_shape(double t, double x[2], double dx[2], double ddx[2], const void *user)
+{
+    const geometry *g = user;
+    switch (g->type) {
+    case SHAPE_PARABOLA:
+        x[0] = t, x[1] = (g->a * t + g->b) * t + g->c;
+        dx[0] = 1.0, dx[1] = 2.0 * g->a * t + g->b;
+        ddx[0] = 0.0, ddx[1] = 2.0 * g->a;
+        break;
+    case SHAPE_ELLIPSE:
+        x[0] = g->z0 + g->c * sin(t);
+        x[1] = t >= M_PI / 2.0 ? 0.0 : g->R * cos(t); /* the pole exactly */
+        dx[0] = g->c * cos(t), dx[1] = -g->R * sin(t);
+        ddx[0] = -g->c * sin(t), ddx[1] = -g->R * cos(t);
+        break;
+    default: /* SHAPE_TABLE */
+        x[0] = t, dx[0] = 1.0, ddx[0] = 0.0;
+        spline_eval(g, t, &x[1], &dx[1], &ddx[1]);
+        break;
+    }
+    return 0;
+}
+
 void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
                    double *ztt, double *rtt)
 {
-    double zv, rv, ztv, rtv, zttv, rttv;
-    switch (g->type) {
-    case SHAPE_PARABOLA:
-        zv = t;
-        rv = (g->a * t + g->b) * t + g->c;
-        ztv = 1.0;
-        rtv = 2.0 * g->a * t + g->b;
-        zttv = 0.0;
-        rttv = 2.0 * g->a;
-        break;
-    case SHAPE_ELLIPSE:
-        zv = g->z0 + g->c * sin(t);
-        rv = t >= M_PI / 2.0 ? 0.0 : g->R * cos(t); /* the pole exactly */
-        ztv = g->c * cos(t);
-        rtv = -g->R * sin(t);
-        zttv = -g->c * sin(t);
-        rttv = -g->R * cos(t);
-        break;
-    default: /* SHAPE_TABLE */
-        zv = t;
-        spline_eval(g, t, &rv, &rtv, &rttv);
-        ztv = 1.0;
-        zttv = 0.0;
-        break;
-    }
-    if (z) *z = zv;
-    if (r) *r = rv;
-    if (zt) *zt = ztv;
-    if (rt) *rt = rtv;
-    if (ztt) *ztt = zttv;
-    if (rtt) *rtt = rttv;
+    double x[2] = {NAN, NAN}, dx[2] = {NAN, NAN}, ddx[2] = {NAN, NAN};
+    if (g->type == SHAPE_USER)
+        g->fn(t, x, dx, ddx, g->user);
+    else
+        builtin_shape(t, x, dx, ddx, g);
+    if (z) *z = x[0];
+    if (r) *r = x[1];
+    if (zt) *zt = dx[0];
+    if (rt) *rt = dx[1];
+    if (ztt) *ztt = ddx[0];
+    if (rtt) *rtt = ddx[1];
 }
 
 static double speed(const geometry *g, double t)
@@ -268,6 +273,10 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
         g->t0 = g->kz[0], g->t1 = g->kz[g->n - 1];
         break;
     }
+    case SHAPE_USER:
+        g->fn = sc->shape_fn, g->user = sc->shape_user;
+        g->t0 = sc->shape_t0, g->t1 = sc->shape_t1;
+        break;
     default:
         return set_error(err, CANOPY_EINVAL, "[shape] type is missing");
     }

@@ -13,19 +13,6 @@
 
 #include <math.h>
 
-void material_init(material *m, const canopy_scene *sc)
-{
-    m->model = sc->model;
-    if (!isnan(sc->Es_h)) {
-        m->Es = sc->Es_h, m->Et = sc->Etheta_h, m->nus = sc->nu_s, m->nut = sc->nu_theta;
-    } else {
-        m->Es = m->Et = sc->Eh;
-        m->nus = m->nut = sc->nu;
-    }
-    m->Ch = sc->C_h;
-    m->Ncr = sc->N_cr;
-}
-
 /* Root of an increasing function f(x) = target on (0, inf): the bracket is
    grown geometrically from x = 1 (the step squares each time, so even
    |target| = 1e100 is bracketed in a few dozen evaluations), then Newton's
@@ -135,8 +122,9 @@ static double nh_Ns_on_Ncr(double ls, const void *vctx, double *d)
     return Ns;
 }
 
-int material_taut(const material *m, double Ns, double lt, double *ls, double *Nt, double d[4])
+static int builtin_taut(double Ns, double lt, double *ls, double *Nt, double d[4], const void *user)
 {
+    const material *m = user;
     if (m->model == MAT_NEO_HOOKE) {
         if (!(lt > 0.0)) return -1;
         double c2 = 2.0 * m->Ch, x = 1.0, dummy;
@@ -165,8 +153,10 @@ int material_taut(const material *m, double Ns, double lt, double *ls, double *N
     return *ls > 0.0 ? 0 : -1;
 }
 
-int material_wrinkled(const material *m, double Ns, double *ls, double *dls)
+static int builtin_wrinkled(double Ns, double Ncr, double *ls, double *dls, const void *user)
 {
+    const material *m = user;
+    (void)Ncr; /* m->Ncr, the same value */
     if (m->model == MAT_NEO_HOOKE) {
         double c2 = 2.0 * m->Ch, x = 1.0, d;
         int st;
@@ -187,4 +177,39 @@ int material_wrinkled(const material *m, double Ns, double *ls, double *dls)
     *ls = 1.0 + (Ns - m->Es / m->Et * m->nus * m->Ncr) / m->Es;
     *dls = 1.0 / m->Es;
     return *ls > 0.0 ? 0 : -1;
+}
+
+void material_init(material *m, const canopy_scene *sc)
+{
+    m->model = sc->model;
+    if (!isnan(sc->Es_h)) {
+        m->Es = sc->Es_h, m->Et = sc->Etheta_h, m->nus = sc->nu_s, m->nut = sc->nu_theta;
+    } else {
+        m->Es = m->Et = sc->Eh;
+        m->nus = m->nut = sc->nu;
+    }
+    m->Ch = sc->C_h;
+    m->Ncr = sc->N_cr;
+    if (sc->model == MAT_USER) {
+        m->law = sc->law;
+        return;
+    }
+    m->law.taut = NULL, m->law.wrinkled = NULL; /* the built-ins, see material_taut */
+    m->law.modulus = m->model == MAT_NEO_HOOKE ? 6.0 * m->Ch : fmax(m->Es, m->Et);
+    m->law.user = NULL;
+}
+
+/* A user's law, or the built-in one, which keeps the same contract (the
+   callbacks of canopy_material_law) with the material record as its data. */
+int material_taut(const material *m, double Ns, double lt, double *ls, double *Nt, double d[4])
+{
+    if (m->model == MAT_USER) return m->law.taut(Ns, lt, ls, Nt, d, m->law.user) == 0 ? 0 : -1;
+    return builtin_taut(Ns, lt, ls, Nt, d, m);
+}
+
+int material_wrinkled(const material *m, double Ns, double *ls, double *dls)
+{
+    if (m->model == MAT_USER)
+        return m->law.wrinkled(Ns, m->Ncr, ls, dls, m->law.user) == 0 ? 0 : -1;
+    return builtin_wrinkled(Ns, m->Ncr, ls, dls, m);
 }

@@ -156,7 +156,7 @@ static int collect_F(void *user, double s, const double *y, int zone)
 /* Small-strain stiffness that sets the growth rate kappa = sqrt(E / F). */
 static double stiffness(const material *m)
 {
-    return m->model == MAT_NEO_HOOKE ? 6.0 * m->Ch : fmax(m->Es, m->Et);
+    return m->law.modulus;
 }
 
 /* Nodes at equal increments of int kappa ds over the held solution; nseg is

@@ -16,6 +16,9 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <math.h>
+
+/* Largest residual (scaled max-norm) accepted from a stalled iteration. */
+#define STALL_FTOL 1e-6
 #include <stdlib.h>
 #include <string.h>
 
@@ -183,12 +186,14 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     KINGetFuncNorm(nw->kin, fnorm);
     /* The residuals cannot fall below round-off amplified by the conditioning
        of shooting, which grows like 1e7 at small loads (formulation.md
-       section 3). A full Newton step below steptol means the unknowns are
-       known to that relative precision: converged, whatever the residual. */
-    double step = INFINITY;
+       section 3). A Newton step below steptol means the unknowns are known to
+       that relative precision: converged, provided the residual is still
+       small in absolute terms (STALL_FTOL), since a huge Jacobian also makes
+       tiny steps far from the root. */
+    double step = INFINITY, stall_ftol = fmax(100.0 * ftol, STALL_FTOL);
     KINGetStepLength(nw->kin, &step);
-    if (flag == KIN_STEP_LT_STPTOL || (flag == KIN_LINESEARCH_NONCONV && step <= 10.0 * steptol) ||
-        (flag == KIN_LINESEARCH_NONCONV && *fnorm <= 100.0 * ftol))
+    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol &&
+        (flag == KIN_STEP_LT_STPTOL || step <= 10.0 * steptol || *fnorm <= 100.0 * ftol))
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
         memcpy(u, uv, (size_t)n * sizeof(double));

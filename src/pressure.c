@@ -46,6 +46,8 @@ int pressure_init(pressure *pr, const canopy_scene *sc, char *err)
 {
     memset(pr, 0, sizeof *pr);
     pr->dist = sc->distribution;
+    pr->fn = sc->pressure_fn;
+    pr->user = sc->pressure_user;
     if (pr->dist != PRES_TABLE) return CANOPY_SUCCESS;
     const table *tb = &sc->pressure_table;
     pr->n = tb->n;
@@ -68,9 +70,9 @@ void pressure_free(pressure *pr)
     pr->x = pr->f = pr->d = NULL;
 }
 
-double pressure_shape(const pressure *pr, double chi)
+/* PCHIP through the table's knots */
+static double pchip(const pressure *pr, double chi)
 {
-    if (pr->dist != PRES_TABLE) return 1.0;
     size_t lo = 0, hi = pr->n - 1;
     if (chi <= pr->x[0]) return pr->f[0];
     if (chi >= pr->x[hi]) return pr->f[hi];
@@ -87,4 +89,17 @@ double pressure_shape(const pressure *pr, double chi)
     double h = pr->x[hi] - pr->x[lo], t = (chi - pr->x[lo]) / h;
     double a = h * pr->d[lo], b = h * pr->d[hi], df = pr->f[hi] - pr->f[lo];
     return pr->f[lo] + t * (a + t * ((3.0 * df - 2.0 * a - b) + t * (a + b - 2.0 * df)));
+}
+
+/* A user's distribution, or a built-in one (uniform: f = 1; a table). */
+double pressure_shape(const pressure *pr, double chi)
+{
+    switch (pr->dist) {
+    case PRES_USER:
+        return pr->fn(chi, pr->user);
+    case PRES_TABLE:
+        return pchip(pr, chi);
+    default:
+        return 1.0;
+    }
 }

@@ -820,6 +820,27 @@ static int check_analytic_shape(const canopy_scene *sc, char *err)
     return CANOPY_SUCCESS;
 }
 
+/* A user curve must evaluate and keep r > 0 on [t0, t1] (a hole at the top:
+   an apex needs the built-in ellipse). */
+static int check_user_shape(const canopy_scene *sc, double *r0, char *err)
+{
+    const int n = 2000;
+    for (int i = 0; i <= n; i++) {
+        double t = sc->shape_t0 + (sc->shape_t1 - sc->shape_t0) * i / n, x[2], dx[2], ddx[2];
+        if (sc->shape_fn(t, x, dx, ddx, sc->shape_user) != 0 || !isfinite(x[0]) ||
+            !isfinite(x[1]) || !isfinite(dx[0]) || !isfinite(dx[1]))
+            return set_error(err, CANOPY_EINVAL, "user shape: cannot evaluate at t = %g", t);
+        if (!(x[1] > 0.0))
+            return set_error(err, CANOPY_EINVAL,
+                             "user shape: r(t = %g) = %g, but r must be positive on [t0, t1]", t,
+                             x[1]);
+        if (!(hypot(dx[0], dx[1]) > 0.0))
+            return set_error(err, CANOPY_EINVAL, "user shape: x'(t = %g) = 0 (not regular)", t);
+        if (i == 0) *r0 = x[1];
+    }
+    return CANOPY_SUCCESS;
+}
+
 static int check_material(const canopy_scene *sc, char *err)
 {
     const char *names[4] = {"Es_h", "Etheta_h", "nu_s", "nu_theta"};
@@ -858,8 +879,10 @@ int canopy_scene_validate(canopy_scene *sc)
     if (isnan(sc->L)) return set_error(err, CANOPY_EINVAL, "[cords] length is required");
 
     int status;
-    double r0;
-    if (sc->shape_type == SHAPE_TABLE) {
+    double r0 = NAN;
+    if (sc->shape_type == SHAPE_USER) {
+        if ((status = check_user_shape(sc, &r0, err))) return status;
+    } else if (sc->shape_type == SHAPE_TABLE) {
         if (!sc->shape_file)
             return set_error(err, CANOPY_EINVAL, "[shape] file is required for type = table");
         int *lines;
@@ -908,4 +931,48 @@ int canopy_scene_validate(canopy_scene *sc)
         table_free(&sc->pressure_table);
     }
     return status;
+}
+
+/* ---- user-supplied models ------------------------------------------------------ */
+
+int canopy_scene_set_shape(canopy_scene *sc, canopy_shape_fn fn, double t0, double t1, void *user)
+{
+    if (!sc) return CANOPY_EINVAL;
+    if (!fn || !isfinite(t0) || !isfinite(t1) || !(t1 > t0))
+        return set_error(sc->errmsg, CANOPY_EINVAL,
+                         "user shape: needs a function and t0 < t1 (got [%g, %g])", t0, t1);
+    sc->shape_type = SHAPE_USER;
+    sc->shape_fn = fn, sc->shape_t0 = t0, sc->shape_t1 = t1, sc->shape_user = user;
+    return CANOPY_SUCCESS;
+}
+
+int canopy_scene_set_pressure(canopy_scene *sc, canopy_pressure_fn fn, void *user)
+{
+    if (!sc) return CANOPY_EINVAL;
+    if (!fn) return set_error(sc->errmsg, CANOPY_EINVAL, "user pressure: needs a function");
+    /* f >= 0 and not identically 0, checked on a grid */
+    double fmax_ = 0.0;
+    for (int i = 0; i <= 1000; i++) {
+        double f = fn(i / 1000.0, user);
+        if (!(f >= 0.0) || !isfinite(f))
+            return set_error(sc->errmsg, CANOPY_EINVAL,
+                             "user pressure: f(%g) = %g must be finite and >= 0", i / 1000.0, f);
+        fmax_ = fmax(fmax_, f);
+    }
+    if (!(fmax_ > 0.0))
+        return set_error(sc->errmsg, CANOPY_EINVAL, "user pressure: f is zero everywhere");
+    sc->distribution = PRES_USER;
+    sc->pressure_fn = fn, sc->pressure_user = user;
+    return CANOPY_SUCCESS;
+}
+
+int canopy_scene_set_material(canopy_scene *sc, const canopy_material_law *law)
+{
+    if (!sc) return CANOPY_EINVAL;
+    if (!law || !law->taut || !law->wrinkled || !(law->modulus > 0.0) || !isfinite(law->modulus))
+        return set_error(sc->errmsg, CANOPY_EINVAL,
+                         "user material: needs taut and wrinkled functions and a modulus > 0");
+    sc->model = MAT_USER;
+    sc->law = *law;
+    return CANOPY_SUCCESS;
 }

@@ -26,10 +26,12 @@
 /* Continuation: smallest relative step in P and largest growth per step. */
 #define MIN_STEP 1e-4
 #define MAX_STEPS 60
-/* Conditioning |d lambda_theta(E) / d lambda_theta0| above which multiple
+/* Sensitivity of single shooting (see sensitivity) above which multiple
    shooting takes over (solver.method = auto), and below which single
    shooting takes back. */
 #define COND_MULTIPLE 1e5
+/* Largest residual of the end conditions accepted in a result. */
+#define RESULT_RESIDUAL 1e-5
 #define COND_SINGLE 2e4
 /* Cold start: bracket of lambda_theta0 and the ring residual at which the
    bisection hands over to Newton. */
@@ -190,6 +192,14 @@ double pressure_scale(const canopy_solver *S, double P)
     return P / (M_PI * (r0 * r0 - rE * rE) * S->fmean);
 }
 
+/* The largest sensitivity of the residuals to a relative change of an
+   unknown, |dF_i/du_j| |u_j| (J column-major): the measure of how badly
+   single shooting is conditioned. */
+static double sensitivity(const double *J, double p)
+{
+    return fmax(fmax(fabs(J[0]), fabs(J[1])), p * fmax(fabs(J[2]), fabs(J[3])));
+}
+
 /* Newton at load P from guess u; on success stores the solution and its
    tangent in the solver. */
 static int solve_at(canopy_solver *S, double P, double *u)
@@ -215,7 +225,7 @@ static int solve_at(canopy_solver *S, double P, double *u)
         if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
         J = Jf;
     }
-    S->cond = fabs(J[0]);
+    S->cond = sensitivity(J, u[1]);
     double det = J[0] * J[3] - J[2] * J[1];
     S->dudP[0] = det != 0.0 ? -(J[3] * dP[0] - J[2] * dP[1]) / det : 0.0;
     S->dudP[1] = det != 0.0 ? -(-J[1] * dP[0] + J[0] * dP[1]) / det : 0.0;
@@ -335,7 +345,10 @@ static int choose_method(canopy_solver *S)
     if (S->set.method == METHOD_MULTIPLE) return S->ms_active ? ms_adapt(S) : ms_start(S);
     if (!S->ms_active) return S->cond > COND_MULTIPLE ? ms_start(S) : CANOPY_SUCCESS;
     double f[2], J[4];
-    if (shot(S, S->P, S->u[0], S->u[1], f, J, NULL) == CANOPY_SUCCESS && fabs(J[0]) < COND_SINGLE) {
+    /* hand back only if single shooting reproduces the solution */
+    if (shot(S, S->P, S->u[0], S->u[1], f, J, NULL) == CANOPY_SUCCESS &&
+        sensitivity(J, S->u[1]) < COND_SINGLE &&
+        fmax(fabs(f[0]), fabs(f[1])) < 1e-2 * RESULT_RESIDUAL) {
         S->ms_active = 0;
         return CANOPY_SUCCESS;
     }
@@ -380,6 +393,40 @@ static double cpu_now(void)
     return (double)clock() / CLOCKS_PER_SEC;
 }
 
+/* Brings the held solution to load P: by continuation from the held one,
+   else by a cold start at P, else by a cold start at ANCHOR_LOAD and
+   continuation (cold = 1 skips straight to the anchor). */
+static int reach(canopy_solver *S, double P, int anchor)
+{
+    if (S->have_solution && !anchor) return continue_to(S, P);
+    if (S->apex) return apex_cold(S, P);
+    int st = anchor ? CANOPY_ENOCONV : solve_cold(S, P);
+    if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
+        S->have_solution = S->ms_active = 0;
+        st = solve_cold(S, ANCHOR_LOAD);
+        if (st == CANOPY_SUCCESS) st = continue_to(S, P);
+    }
+    return st;
+}
+
+/* The held solution at P, post-processed into res and checked: the end
+   conditions of its profile must hold (RESULT_RESIDUAL). */
+static int settle(canopy_solver *S, canopy_result *res)
+{
+    if (S->set.direction == SHOOT_RING && !S->apex) {
+        int st = refine_ring_down(S);
+        if (st != CANOPY_SUCCESS) return st;
+    }
+    memset(res, 0, sizeof *res);
+    int st = solution_results(S, res);
+    if (st == CANOPY_SUCCESS && !(res->residual_norm <= RESULT_RESIDUAL))
+        st = set_error(S->errmsg, CANOPY_ENOCONV,
+                       "the converged unknowns leave a residual of %.3g at the end of the "
+                       "meridian",
+                       res->residual_norm);
+    return st;
+}
+
 int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
@@ -389,33 +436,27 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     meridian_reset_stats(S->mer);
     S->newton_iterations = 0;
     S->errmsg[0] = S->shot_err[0] = 0;
-    int st;
-    if (S->have_solution) {
-        st = continue_to(S, P);
-    } else if (S->apex) {
-        st = apex_cold(S, P);
-    } else {
-        st = solve_cold(S, P);
-        if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
-            st = solve_cold(S, ANCHOR_LOAD);
-            if (st == CANOPY_SUCCESS) st = continue_to(S, P);
+    int st = reach(S, P, 0);
+    if (st == CANOPY_SUCCESS) st = settle(S, res);
+    /* a single-shooting solve at the edge of its conditioning can converge
+       to unknowns whose profile misses the end conditions: redo it by
+       multiple shooting, from the held solution or from the anchor load */
+    if (st == CANOPY_ENOCONV && S->have_solution && !S->ms_active && !S->apex &&
+        S->set.method != METHOD_SINGLE) {
+        st = ms_start(S);
+        if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P);
+        if (st == CANOPY_SUCCESS) st = settle(S, res);
+        if (st != CANOPY_SUCCESS) {
+            st = reach(S, P, 1);
+            if (st == CANOPY_SUCCESS) st = settle(S, res);
         }
     }
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
+        S->have_solution = S->ms_active = 0;
         return set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
     }
-    if (S->set.direction == SHOOT_RING && !S->apex) {
-        st = refine_ring_down(S);
-        if (st != CANOPY_SUCCESS) {
-            S->have_solution = 0;
-            return st;
-        }
-    }
-    memset(res, 0, sizeof *res);
-    st = solution_results(S, res);
-    if (st != CANOPY_SUCCESS) return st;
     meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
     res->newton_iterations = S->newton_iterations;
     res->cpu_seconds = cpu_now() - t0;

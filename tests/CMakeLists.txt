@@ -35,6 +35,11 @@ if(CANOPY_SANITIZE)
   set_property(TEST cli APPEND PROPERTY ENVIRONMENT ${CANOPY_SAN_ENV})
 endif()
 
+# ---- critical loads, sweep failures (issue #3) ------------------------------
+add_test(NAME cli_critical COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_critical.sh
+  $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
+# -----------------------------------------------------------------------------
+
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.sh
   $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
 if(CANOPY_SANITIZE)

@@ -107,7 +107,7 @@ static double worst_axial_equilibrium(const canopy_profile *pr, double P, double
     return worst;
 }
 
-static const pressure UNIFORM = {PRES_UNIFORM, 0, NULL, NULL, NULL};
+static const pressure UNIFORM = {.dist = PRES_UNIFORM};
 
 /* ---- orthotropic -------------------------------------------------------------- */
 

@@ -30,13 +30,20 @@ static double uniform(unsigned long long *state, double lo, double hi)
 
 static material hooke(double Es, double Et, double nus, double nut, double Ncr)
 {
-    material m = {MAT_HOOKE, Es, Et, nus, nut, 1.0 / 6.0, Ncr};
+    material m = {.model = MAT_HOOKE,
+                  .Es = Es,
+                  .Et = Et,
+                  .nus = nus,
+                  .nut = nut,
+                  .Ch = 1.0 / 6.0,
+                  .Ncr = Ncr};
     return m;
 }
 
 static material neo_hooke(double Ch, double Ncr)
 {
-    material m = {MAT_NEO_HOOKE, 1.0, 1.0, 0.5, 0.5, Ch, Ncr};
+    material m = {
+        .model = MAT_NEO_HOOKE, .Es = 1.0, .Et = 1.0, .nus = 0.5, .nut = 0.5, .Ch = Ch, .Ncr = Ncr};
     return m;
 }
 
