@@ -32,7 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, NROOTS };
+enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, ROOT_EXTREMUM, NROOTS };
 
 struct meridian {
     const geometry *geo;
@@ -48,6 +48,7 @@ struct meridian {
     double p0;
     int zone;
     double apex_N, apex_lambda; /* limits at r = 0 */
+    int hidden;                 /* hidden_zone found a zone inside the last step */
     long nrhs, nsteps, nshots;
 };
 
@@ -132,23 +133,37 @@ static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
     return 0;
 }
 
+/* d/ds of the wrinkle margin g = N_theta,taut(N_s, lambda_theta) - N_cr along
+   the solution, from N_s = F / r, lambda_theta = rb / r and the equations. */
+static double margin_slope(const meridian *m, double s, const double *y, const point_values *pv)
+{
+    double zt, rt, ls_t, Nt_t, d[4];
+    geometry_eval(m->geo, geometry_t_at(m->geo, s), NULL, NULL, &zt, &rt, NULL, NULL);
+    if (!(pv->r > 0.0) || material_taut(m->mat, pv->Ns, pv->lt, &ls_t, &Nt_t, d) != 0) return 0.0;
+    double rp = rt / hypot(zt, rt), c = cos(y[Y_PHB]);
+    double dNs = (-pv->Nt * c - pv->Ns * rp) / pv->r, dlt = (-pv->ls * c - pv->lt * rp) / pv->r;
+    return d[2] * dNs + d[3] * dlt;
+}
+
+/* The roots: the margin (zone interfaces), its extrema (where a zone thinner
+   than a step could hide, see meridian_segment), and the breakdowns. */
 static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
 {
     meridian *m = user;
     const double *y = N_VGetArrayPointer(yv);
     point_values pv;
+    g[ROOT_AXIS] = y[Y_RB];
+    g[ROOT_SLACK] = y[Y_F];
     if (meridian_point(m, s, y, m->zone, &pv) != 0) {
         /* no stretch exists for this state: signal it through ROOT_STRETCH */
         g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
-        g[ROOT_AXIS] = y[Y_RB];
-        g[ROOT_SLACK] = y[Y_F];
         g[ROOT_STRETCH] = -1.0;
+        g[ROOT_EXTREMUM] = 1.0;
         return 0;
     }
     g[ROOT_ZONE] = pv.margin;
-    g[ROOT_AXIS] = y[Y_RB];
-    g[ROOT_SLACK] = y[Y_F];
     g[ROOT_STRETCH] = pv.ls;
+    g[ROOT_EXTREMUM] = margin_slope(m, s, y, &pv);
     return 0;
 }
 
@@ -261,6 +276,38 @@ static int emit(meridian *m, double dir, double s, const double *sout, size_t no
     return 0;
 }
 
+/* At an extremum of the margin: if the margin there has the sign of the other
+   zone, a zone narrower than the last step lies between the step start and
+   here, without a sign change at any step end. Its entry is found by
+   bisection on CVODE's interpolant; *s and y are moved there and m->hidden
+   is set, so that the caller treats the entry as an interface. */
+static int hidden_zone(meridian *m, double *s, double *y)
+{
+    point_values pv;
+    m->hidden = 0;
+    if (meridian_point(m, *s, y, m->zone, &pv) != 0) return 0;
+    double want = m->zone == ZONE_TAUT ? 1.0 : -1.0; /* the sign of the current zone */
+    if (want * pv.margin >= 0.0) return 0;
+    double tn, hu;
+    void *cv = m->cur->cvode;
+    if (CVodeGetCurrentTime(cv, &tn) != CV_SUCCESS || CVodeGetLastStep(cv, &hu) != CV_SUCCESS)
+        return -1;
+    double lo = tn - hu, hi = *s, *yt = N_VGetArrayPointer(m->cur->ytmp);
+    for (int it = 0; it < 100 && fabs(hi - lo) > 1e-15 * (1.0 + fabs(hi)); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (CVodeGetDky(cv, mid, 0, m->cur->ytmp) != CV_SUCCESS) return -1;
+        if (meridian_point(m, mid, yt, m->zone, &pv) != 0 || want * pv.margin < 0.0)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    if (CVodeGetDky(cv, hi, 0, m->cur->ytmp) != CV_SUCCESS) return -1;
+    memcpy(y, yt, (size_t)N_VGetLength(m->cur->y) * sizeof *y);
+    *s = hi;
+    m->hidden = 1;
+    return 0;
+}
+
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
                      int sens, const double *sout, size_t nout, sample_fn fn, void *user, char *err)
 {
@@ -294,22 +341,31 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
             return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
                              cvode_flag_text(flag), flag);
         }
+        int info[NROOTS] = {0}, interface = 0;
+        if (flag == CV_ROOT_RETURN) {
+            CVodeGetRootInfo(cv, info);
+            interface = info[ROOT_ZONE] != 0;
+            m->hidden = 0;
+            if (!interface && info[ROOT_EXTREMUM] && hidden_zone(m, &s, y) != 0) {
+                accumulate(m);
+                return set_error(err, CANOPY_ESUNDIALS, "CVodeGetDky failed at s = %g", s);
+            }
+            interface = interface || m->hidden;
+        }
         if (emit(m, dir, s, sout, nout, &k, fn, user, &stop) != 0) {
             accumulate(m);
             return set_error(err, CANOPY_ESUNDIALS, "CVodeGetDky failed at s = %g", s);
         }
         if (stop) break;
-        if (flag == CV_ROOT_RETURN) {
-            int info[NROOTS];
-            CVodeGetRootInfo(cv, info);
-            if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH]) {
-                accumulate(m);
-                return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
-                                 info[ROOT_AXIS]    ? "the deformed meridian reaches the axis"
-                                 : info[ROOT_SLACK] ? "the meridian goes slack (N_s = 0)"
-                                                    : "the meridional stretch vanishes",
-                                 s);
-            }
+        if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH]) {
+            accumulate(m);
+            return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
+                             info[ROOT_AXIS]    ? "the deformed meridian reaches the axis"
+                             : info[ROOT_SLACK] ? "the meridian goes slack (N_s = 0)"
+                                                : "the meridional stretch vanishes",
+                             s);
+        }
+        if (interface) {
             if (++nevents > m->set->max_events) {
                 accumulate(m);
                 return set_error(err, CANOPY_EINTEGRATE,
@@ -326,7 +382,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
                 return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", s);
             continue;
         }
-        if (dir * (s - sb) >= 0.0) break;
+        if (flag != CV_ROOT_RETURN && dir * (s - sb) >= 0.0) break;
     }
     accumulate(m);
     if (yout) memcpy(yout, y, (size_t)ny * sizeof *y);
