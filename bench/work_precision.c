@@ -192,6 +192,24 @@ static int sweep_progress(size_t i, size_t n, double P, int status, const canopy
     return 0;
 }
 
+/* Every load's CPU time of a sweep (t[i]: from the previous load, or from the
+   start for load 0). */
+typedef struct {
+    double last;
+    double *t;
+} sweep_times;
+
+static int sweep_record(size_t i, size_t n, double P, int status, const canopy_result *res,
+                        void *user)
+{
+    (void)n, (void)P, (void)status, (void)res;
+    sweep_times *c = user;
+    double now = cpu_now();
+    c->t[i] = now - c->last;
+    c->last = now;
+    return 0;
+}
+
 static void fmt_err(char *buf, size_t n, double e)
 {
     if (isnan(e))
@@ -277,7 +295,8 @@ int main(int argc, char **argv)
     fprintf(md, "Errors are relative: p, lambda_theta0, max N_s; interfaces: max |s - s_ref| / S "
                 "over all zone ends. Reference: CVODE + KINSOL at rtol = 1e-12 (atol = 1e-14), "
                 "cross-checked against ring-down shooting (`solver.direction = ring`) at the same "
-                "tolerance; multiple shooting is not implemented yet, so it is not a third check. "
+                "tolerance (elliptic_apex: the solve goes from the apex down, by multiple "
+                "shooting). "
                 "CVODE runs use atol = rtol / 100. March runs use delta_1 = delta_2 = 0.1 / M so "
                 "that the tolerances stay below the O(1/M) discretisation error.\n\n");
 
@@ -373,7 +392,8 @@ int main(int argc, char **argv)
             errors(row, &ref.r);
             fmt_err(b4, sizeof b4, row->eif);
             double tc = cvode_time_at(cv, NRTOL, row->ep);
-            if (!isnan(tc) && !paper) speed_min_all = fmin(speed_min_all, row->seconds / tc);
+            if (!isnan(tc) && !paper && strstr(c->name, "hole"))
+                speed_min_all = fmin(speed_min_all, row->seconds / tc);
             snprintf(b1, sizeof b1, "%s", paper ? "M 10000, d1 1e-2, d2 1e-3" : "");
             if (!paper) snprintf(b1, sizeof b1, "M %d, d %.0e", M, 0.1 / M);
             snprintf(b2, sizeof b2, "%.1e", row->ep);
@@ -501,6 +521,72 @@ int main(int argc, char **argv)
         free_solver(s);
         canopy_scene_free(sc);
     }
+    /* small loads: cold solves at P = 0.001 and 1, and the per-load cost of a warm
+       log sweep 0.001 ... 5 (60 loads, ascending) at P ~ 0.001 against P ~ 1 */
+    fprintf(md, "## Small loads (parabolic_hole, default rtol 1e-8)\n\n");
+    {
+        const double Pc[2] = {0.001, 1.0};
+        run_row cr[2];
+        int okc[2];
+        memset(cr, 0, sizeof cr);
+        for (int j = 0; j < 2; j++) {
+            canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
+            okc[j] = sc && timed_solve(sc, Pc[j], &cr[j], err, sizeof err) == 0;
+            canopy_scene_free(sc);
+        }
+        if (okc[0] && okc[1])
+            fprintf(md,
+                    "Cold solves: P = 0.001 takes %.3g s (%ld shots), P = 1 takes %.3g s (%ld "
+                    "shots): ratio %.0f.\n\n",
+                    cr[0].seconds, cr[0].r.shots, cr[1].seconds, cr[1].r.shots,
+                    cr[0].seconds / cr[1].seconds);
+        else
+            fprintf(md, "Cold solves at P = 0.001 and 1: failed (%s).\n\n", err);
+        enum { NL = 60 };
+        double loads[NL], t[NL];
+        int status[NL];
+        for (int i = 0; i < NL; i++)
+            loads[i] = 0.001 * pow(5.0 / 0.001, (double)i / (NL - 1)), t[i] = NAN;
+        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
+        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
+        if (s) {
+            double t0 = cpu_now();
+            sweep_times rec = {t0, t};
+            canopy_sweep(s, loads, NL, NULL, status, sweep_record, &rec);
+            double total = cpu_now() - t0;
+            int bad = 0;
+            for (int i = 0; i < NL; i++)
+                bad += status[i] != CANOPY_SUCCESS;
+            /* per-step cost: median over the warm loads in [0.001, 0.003] and in
+               [0.5, 2] */
+            double lo[NL], hi[NL];
+            int nlo = 0, nhi = 0;
+            for (int i = 1; i < NL; i++) {
+                if (loads[i] <= 0.003) lo[nlo++] = t[i];
+                if (loads[i] >= 0.5 && loads[i] <= 2.0) hi[nhi++] = t[i];
+            }
+            qsort(lo, (size_t)nlo, sizeof lo[0], cmp_double);
+            qsort(hi, (size_t)nhi, sizeof hi[0], cmp_double);
+            double mlo = nlo ? lo[nlo / 2] : NAN, mhi = nhi ? hi[nhi / 2] : NAN;
+            fprintf(md,
+                    "Warm log sweep 0.001 ... 5, 60 loads ascending (`canopy sweep "
+                    "examples/scenes/parabolic_hole.ini --loads 0.001:5:60 --log`; one load step "
+                    "is a factor %.3f in P): %.3g s in all, %d failed loads; the first load (the "
+                    "cold start at P = 0.001) %.3g s. Median cost of one load step: %.3g s for "
+                    "the %d steps with P <= 0.003, %.3g s for the %d steps with 0.5 <= P <= 2, "
+                    "ratio %.1f (target <= 10).\n\n",
+                    pow(5.0 / 0.001, 1.0 / (NL - 1)), total, bad, t[0], mlo, nlo, mhi, nhi,
+                    mlo / mhi);
+            fprintf(md, "| P | CPU s of the step to P |\n|---|---|\n");
+            for (int i = 0; i < NL; i += 6)
+                fprintf(md, "| %.4g | %.3g |\n", loads[i], t[i]);
+            fprintf(md, "\n");
+        } else {
+            fprintf(md, "Warm log sweep: failed (%s).\n\n", err);
+        }
+        free_solver(s);
+        canopy_scene_free(sc);
+    }
     fprintf(md,
             "## Notes\n\n"
             "* The march is first order in M (an explicit one-step scheme in phibar, rbar and I); "
@@ -509,11 +595,13 @@ int main(int argc, char **argv)
             "* The march's max N_s can stay wrong by percents at every M when the maximum sits at "
             "the ring E: there N_s = (P - I) / (2 pi r sin phibar) is 0/0 (formulation.md, "
             "section 1).\n"
-            "* elliptic_apex has no CVODE reference yet (apex unsupported on that route), so it "
-            "has no rows. The march's no-hole variant (Section 4.4) runs, but conditions (49) do "
-            "not determine p: both say that the vertex of the apex parabola is on the axis, and "
-            "the first guess p = P / (pi r0^2) already meets them; the isotropy defect at Q is "
-            "reported in residual_norm (about 1.5 at the paper's settings).\n"
+            "* elliptic_apex: the CVODE route solves from the apex down (equibiaxial cap, "
+            "multiple shooting), and its rows are measured like the others. The march's no-hole "
+            "variant (Section 4.4) runs too, but conditions (49) do not determine p: both say "
+            "that the vertex of the apex parabola is on the axis, and the first guess "
+            "p = P / (pi r0^2) already meets them; the isotropy defect at Q is reported in "
+            "residual_norm (about 1.5 at the paper's settings). So its errors in p do not "
+            "shrink with M, and the apex rows are left out of the smallest speed ratio above.\n"
             "* The first load of a CVODE sweep after the cold start can be slow: see the slowest "
             "load column (continuation in P at HEAD).\n\n");
     if (out) fclose(md);

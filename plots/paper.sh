@@ -53,10 +53,11 @@ JOBS=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 # sweep_n loads (dense sweeps are cheaper: the continuation takes no substeps);
 # [P_mid, P_sweep) in one descending sweep of mid_n loads (continued from
 # P_sweep, which reaches lower loads than an ascending start); [P_min, P_mid)
-# load by load from the top down, stopping at the first failure (these loads
-# need the multiple shooting that is being added to canopy). Each onset or
-# disappearance of a wrinkle zone is then refined by refine_n more loads.
-P_min=0.01
+# in one more descending sweep of low_n loads from P_mid (multiple shooting;
+# continued from P_mid: a few isolated cold solves at low loads are much slower,
+# e.g. P = 0.0149535 does not finish in minutes). Each onset or disappearance of
+# a wrinkle zone is then refined by refine_n more loads.
+P_min=0.001
 P_mid=0.05
 P_sweep=0.1
 P_max=2.5
@@ -67,7 +68,7 @@ if [ "$FAST" = 1 ]; then
 else
     CANOPY_TIMEOUT=${CANOPY_TIMEOUT:-120}
     SWEEP_TIMEOUT=${SWEEP_TIMEOUT:-600}
-    sweep_n=200 mid_n=30 low_n=16 refine_n=25
+    sweep_n=200 mid_n=30 low_n=40 refine_n=25
 fi
 ncr_list="-0.05 -0.01 -0.03 0" # the slowest first
 
@@ -169,19 +170,12 @@ sweep() {
             --loads "$P_sweep:$P_mid:$mid_n" --log --quiet --out "$tmp.mid"
         [ -s "$tmp.mid" ] && parts+=("$tmp.mid")
     fi
-    local i=0 P
-    for P in $(awk -v a="$P_min" -v b="$P_mid" -v n="$low_n" \
-        'BEGIN { for (i = n - 1; i >= 0; i--) printf "%.6g\n", a * exp(log(b / a) * i / n) }'); do
-        i=$((i + 1))
-        if run "$name: load P=$P" sweep "$scenes/$scene.ini" "$@" --loads "$P:$P:1" \
-            --quiet --out "$tmp.low$i"; then
-            parts+=("$tmp.low$i")
-        else
-            [ -s "$tmp.low$i" ] && parts+=("$tmp.low$i")
-            warn "$name: loads below P=$P left out"
-            break
-        fi
-    done
+    if [ "$low_n" -gt 0 ]; then
+        say "sweep $scene $* ($low_n loads $P_mid..$P_min, descending)"
+        run "$name: sweep $P_mid..$P_min" sweep "$scenes/$scene.ini" "$@" \
+            --loads "$P_mid:$P_min:$low_n" --log --quiet --out "$tmp.low"
+        [ -s "$tmp.low" ] && parts+=("$tmp.low")
+    fi
     [ ${#parts[@]} -gt 0 ] || { warn "$name: no load converged"; return; }
     merge "$dest" "${parts[@]}"
     # Refine where a wrinkle zone appears or vanishes: at the critical loads of
@@ -232,6 +226,10 @@ fig03() {
         >"$data/fig03_geometry.dat.tmp" && mv "$data/fig03_geometry.dat.tmp" "$data/fig03_geometry.dat"
 }
 
+# The main part is one { ... } block, parsed whole before it runs: bash reads a
+# script as it goes, and with background jobs running it once resumed from a
+# wrong offset (a syntax error after a 10-minute run).
+{
 say "canopy: $canopy, data: $data, figures: $figs ($FORMAT), FAST=$FAST, JOBS=$JOBS"
 # The long runs first.
 for ncr in $ncr_list; do spawn sweep "sweep_parabolic_Ncr$ncr" parabolic_hole --set material.N_cr="$ncr"; done
@@ -284,3 +282,4 @@ if [ -s "$warnings" ]; then
     sed 's/^/  /' "$warnings" >&2
 fi
 exit $status
+}

@@ -249,7 +249,7 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
    is the small-strain limit of the load balance for any pressure table. */
 static double mean_pressure_shape(const canopy_solver *S)
 {
-    if (S->pr.dist != PRES_TABLE) return 1.0;
+    if (S->pr.dist == PRES_UNIFORM) return 1.0;
     const int n = 2000;
     double acc = 0.0, rprev = S->r0;
     for (int i = 1; i <= n; i++) {

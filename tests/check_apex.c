@@ -5,20 +5,13 @@
  * with a shrinking hole, and smoothness in P over the range of Figures 11-12.
  */
 #include "canopy.h"
+#include "check_util.h"
 
 #include <check.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
 
 /* The elliptic canopy (56) of Figures 11-12, with height z0 + c = 3. */
 static canopy_scene *apex_scene(const char *height)

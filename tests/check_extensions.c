@@ -7,6 +7,7 @@
  * pressure tables, small strain) and scaling laws, not stored numbers.
  */
 #include "canopy_impl.h"
+#include "check_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -14,15 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
 
 static const char *PARABOLIC[][2] = {
     {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
@@ -36,18 +28,10 @@ static const char *ORTHOTROPIC[][2] = {{"material.Es_h", "2"},
                                        {"material.nu_theta", "0.5"},
                                        {NULL, NULL}};
 
-static void set(canopy_scene *sc, const char *key, const char *value)
+/* A scene from base pairs with extra pairs on top. */
+static canopy_scene *scene_with(const char *base[][2], const char *extra[][2])
 {
-    ck_assert_msg(canopy_scene_set(sc, key, value, NULL) == CANOPY_SUCCESS, "%s: %s", key,
-                  canopy_scene_errmsg(sc));
-}
-
-static canopy_scene *scene_of(const char *base[][2], const char *extra[][2])
-{
-    canopy_scene *sc = canopy_scene_alloc();
-    ck_assert_ptr_nonnull(sc);
-    for (int i = 0; base[i][0]; i++)
-        set(sc, base[i][0], base[i][1]);
+    canopy_scene *sc = scene_of(base);
     for (int i = 0; extra && extra[i][0]; i++)
         set(sc, extra[i][0], extra[i][1]);
     return sc;
@@ -65,7 +49,7 @@ static canopy_solver *solved(canopy_scene *sc, double P, canopy_result *r)
 
 static canopy_result solve_scene(const char *base[][2], const char *extra[][2], double P)
 {
-    canopy_scene *sc = scene_of(base, extra);
+    canopy_scene *sc = scene_with(base, extra);
     canopy_result r;
     canopy_solver_free(solved(sc, P, &r));
     canopy_scene_free(sc);
@@ -115,7 +99,7 @@ START_TEST(a_partial_set_of_orthotropic_moduli_should_name_the_missing_key)
 {
     const char *names[4] = {"Es_h", "Etheta_h", "nu_s", "nu_theta"};
     for (int miss = 0; miss < 4; miss++) {
-        canopy_scene *sc = scene_of(ELLIPTIC, NULL);
+        canopy_scene *sc = scene_with(ELLIPTIC, NULL);
         for (int i = 0; i < 4; i++) {
             char key[32];
             snprintf(key, sizeof key, "material.%s", names[i]);
@@ -156,7 +140,7 @@ END_TEST
 START_TEST(orthotropic_elliptic_canopy_should_obey_eqs_37_to_39_along_the_meridian)
 {
     const double Es = 2, Et = 1, nus = 0.5, nut = 0.5, w = 1 - nus * nut, P = 0.3;
-    canopy_scene *sc = scene_of(ELLIPTIC, ORTHOTROPIC);
+    canopy_scene *sc = scene_with(ELLIPTIC, ORTHOTROPIC);
     canopy_result r;
     canopy_solver *s = solved(sc, P, &r);
     ck_assert_int_ge(r.nzones, 1);
@@ -192,7 +176,7 @@ END_TEST
 START_TEST(meridional_stiffening_should_reduce_lambda_s_but_barely_change_Ns_mid_meridian)
 {
     const double P = 0.3;
-    canopy_scene *a = scene_of(ELLIPTIC, NULL), *b = scene_of(ELLIPTIC, ORTHOTROPIC);
+    canopy_scene *a = scene_with(ELLIPTIC, NULL), *b = scene_with(ELLIPTIC, ORTHOTROPIC);
     canopy_result ra, rb;
     canopy_solver *sa = solved(a, P, &ra), *sb = solved(b, P, &rb);
     canopy_profile *pa = canopy_solver_profile(sa, 200), *pb = canopy_solver_profile(sb, 200);
@@ -229,7 +213,7 @@ static void check_neo_hookean_solve(double P, const char *Ncr)
 {
     const char *nh[][2] = {{"material.model", "neo-hooke"}, {"material.N_cr", Ncr}, {NULL, NULL}};
     const double c2 = 2.0 / 6.0, ncr = atof(Ncr);
-    canopy_scene *sc = scene_of(PARABOLIC, nh);
+    canopy_scene *sc = scene_with(PARABOLIC, nh);
     canopy_result r;
     canopy_solver *s = solved(sc, P, &r);
     ck_assert_close(r.reaction / P, 0.0, 0, 1e-7);
@@ -336,7 +320,7 @@ START_TEST(non_uniform_elliptic_canopy_should_converge_and_balance_the_load)
     snprintf(path, sizeof path, "%s/examples/data/pressure_illustrative.dat", src ? src : "..");
     const char *tb[][2] = {
         {"pressure.distribution", "table"}, {"pressure.table", path}, {NULL, NULL}};
-    canopy_scene *sc = scene_of(ELLIPTIC, tb);
+    canopy_scene *sc = scene_with(ELLIPTIC, tb);
     canopy_result r;
     canopy_solver *s = solved(sc, P, &r);
     ck_assert_close(r.reaction / P, 0.0, 0, 1e-7);
@@ -398,9 +382,5 @@ static Suite *extensions_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(extensions_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(extensions_suite());
 }

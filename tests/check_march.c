@@ -6,6 +6,7 @@
  * variant of Section 4.4 and its failure mode; the stored profile.
  */
 #include "canopy.h"
+#include "check_util.h"
 #include "canopy_impl.h"
 
 #include <check.h>
@@ -13,15 +14,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
 
 static const char *PARABOLIC[][2] = {
     {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
@@ -32,21 +24,6 @@ static const char *ELLIPTIC[][2] = {
 static const char *ELLIPTIC_APEX[][2] = {
     {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"},           {"shape.c", "2"},
     {"shape.height", "3"},     {"cords.length", "6"}, {"material.N_cr", "-0.002"}, {NULL, NULL}};
-
-static void set(canopy_scene *sc, const char *key, const char *value)
-{
-    ck_assert_msg(canopy_scene_set(sc, key, value, NULL) == CANOPY_SUCCESS, "%s",
-                  canopy_scene_errmsg(sc));
-}
-
-static canopy_scene *scene_of(const char *base[][2])
-{
-    canopy_scene *sc = canopy_scene_alloc();
-    ck_assert_ptr_nonnull(sc);
-    for (int i = 0; base[i][0]; i++)
-        set(sc, base[i][0], base[i][1]);
-    return sc;
-}
 
 /* A march solver with M steps and both tolerances delta (0: the defaults). */
 static canopy_solver *march_solver(const char *base[][2], int M, double delta)
@@ -271,9 +248,5 @@ static Suite *march_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(march_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(march_suite());
 }

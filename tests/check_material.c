@@ -6,20 +6,12 @@
  * Every expected value is computed here independently of material.c.
  */
 #include "canopy_impl.h"
+#include "check_util.h"
 
 #include <check.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
-
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
 
 /* A deterministic uniform number in [lo, hi) (64-bit LCG, Knuth's MMIX). */
 static double uniform(unsigned long long *state, double lo, double hi)
@@ -405,9 +397,5 @@ static Suite *material_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(material_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(material_suite());
 }

@@ -7,6 +7,7 @@
  * and the table files read through a scene.
  */
 #include "canopy_impl.h"
+#include "check_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -14,15 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
 
 /* A table pressure built from n rows, as pressure_init sees it after a
    scene has been validated. */
@@ -257,9 +249,5 @@ static Suite *pressure_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(pressure_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(pressure_suite());
 }

@@ -8,6 +8,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "canopy.h"
+#include "check_util.h"
 #include "canopy_impl.h"
 
 #include <check.h>
@@ -77,11 +78,6 @@ static canopy_scene *load_text(const char *text, int *status)
     ck_assert_msg(strstr(canopy_scene_errmsg(sc), (frag)) != NULL,                                 \
                   "message \"%s\" does not contain \"%s\"", canopy_scene_errmsg(sc), (frag))
 
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b)                                                                      \
-    ck_assert_msg(fabs((a) - (b)) <= 1e-14 + 1e-12 * fabs(b), "%.17g != %.17g", (double)(a),       \
-                  (double)(b))
-
 /* r = 1 - z^2 on [0, 1]: a parabola closing in an apex. */
 static const char *const VALID = "# a parabolic canopy with an apex\n"
                                  "[shape]\n"
@@ -118,25 +114,25 @@ START_TEST(alloc_should_set_the_documented_defaults)
     ck_assert_ptr_null(sc->shape_file);
     ck_assert_ptr_null(sc->pressure_file);
     ck_assert_int_eq(sc->model, MAT_HOOKE);
-    ck_assert_close(sc->Eh, 1.0);
-    ck_assert_close(sc->nu, 0.5);
-    ck_assert_close(sc->N_cr, 0.0);
+    ck_assert_close(sc->Eh, 1.0, 1e-12, 1e-14);
+    ck_assert_close(sc->nu, 0.5, 1e-12, 1e-14);
+    ck_assert_close(sc->N_cr, 0.0, 1e-12, 1e-14);
     ck_assert(isnan(sc->Es_h) && isnan(sc->Etheta_h) && isnan(sc->nu_s) && isnan(sc->nu_theta));
-    ck_assert_close(sc->C_h, 1.0 / 6.0);
+    ck_assert_close(sc->C_h, 1.0 / 6.0, 1e-12, 1e-14);
     ck_assert_int_eq(sc->distribution, PRES_UNIFORM);
-    ck_assert_close(sc->P, 0.4);
-    ck_assert_close(canopy_scene_load_P(sc), 0.4);
-    ck_assert_close(sc->solver.rtol, 1e-8);
-    ck_assert_close(sc->solver.atol, 1e-10);
+    ck_assert_close(sc->P, 0.4, 1e-12, 1e-14);
+    ck_assert_close(canopy_scene_load_P(sc), 0.4, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.rtol, 1e-8, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.atol, 1e-10, 1e-12, 1e-14);
     ck_assert_int_eq(sc->solver.method, METHOD_AUTO);
     ck_assert_int_eq(sc->solver.nodes, 0);
     ck_assert_int_eq(sc->solver.max_iterations, 50);
     ck_assert_int_eq(sc->solver.max_events, 200);
     ck_assert_int_eq(sc->solver.max_steps, 100000);
-    ck_assert_close(sc->solver.apex_eps_phi, 1e-4);
+    ck_assert_close(sc->solver.apex_eps_phi, 1e-4, 1e-12, 1e-14);
     ck_assert_int_eq(sc->solver.march_steps, 10000);
-    ck_assert_close(sc->solver.march_delta1, 1e-2);
-    ck_assert_close(sc->solver.march_delta2, 1e-3);
+    ck_assert_close(sc->solver.march_delta1, 1e-2, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.march_delta2, 1e-3, 1e-12, 1e-14);
     ck_assert_str_eq(canopy_scene_errmsg(sc), "");
     canopy_scene_free(sc);
 }
@@ -161,11 +157,11 @@ START_TEST(valid_scene_file_should_load_and_validate)
     canopy_scene *sc = load_text(VALID, &st);
     ck_assert_int_eq(st, CANOPY_SUCCESS);
     ck_assert_int_eq(sc->shape_type, SHAPE_PARABOLA);
-    ck_assert_close(sc->a, -1.0);
-    ck_assert_close(sc->b, 0.0);
-    ck_assert_close(sc->c, 1.0);
-    ck_assert_close(sc->height, 1.0);
-    ck_assert_close(sc->L, 2.0);
+    ck_assert_close(sc->a, -1.0, 1e-12, 1e-14);
+    ck_assert_close(sc->b, 0.0, 1e-12, 1e-14);
+    ck_assert_close(sc->c, 1.0, 1e-12, 1e-14);
+    ck_assert_close(sc->height, 1.0, 1e-12, 1e-14);
+    ck_assert_close(sc->L, 2.0, 1e-12, 1e-14);
     ck_assert_int_eq(canopy_scene_validate(sc), CANOPY_SUCCESS);
     canopy_scene_free(sc);
 }
@@ -189,34 +185,34 @@ START_TEST(every_key_should_be_read_from_a_full_scene_file)
                                  &st);
     ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     ck_assert_int_eq(sc->shape_type, SHAPE_ELLIPSE);
-    ck_assert_close(sc->R, 2.0);
-    ck_assert_close(sc->z0, -0.5);
-    ck_assert_close(sc->c, 1.5);
-    ck_assert_close(sc->height, 1.0);
-    ck_assert_close(sc->L, 3.0);
+    ck_assert_close(sc->R, 2.0, 1e-12, 1e-14);
+    ck_assert_close(sc->z0, -0.5, 1e-12, 1e-14);
+    ck_assert_close(sc->c, 1.5, 1e-12, 1e-14);
+    ck_assert_close(sc->height, 1.0, 1e-12, 1e-14);
+    ck_assert_close(sc->L, 3.0, 1e-12, 1e-14);
     ck_assert_int_eq(sc->model, MAT_NEO_HOOKE);
-    ck_assert_close(sc->Eh, 2.0);
-    ck_assert_close(sc->nu, 0.3);
-    ck_assert_close(sc->N_cr, -0.01);
-    ck_assert_close(sc->Es_h, 3.0);
-    ck_assert_close(sc->Etheta_h, 4.0);
-    ck_assert_close(sc->nu_s, 0.2);
-    ck_assert_close(sc->nu_theta, 0.1);
-    ck_assert_close(sc->C_h, 0.5);
+    ck_assert_close(sc->Eh, 2.0, 1e-12, 1e-14);
+    ck_assert_close(sc->nu, 0.3, 1e-12, 1e-14);
+    ck_assert_close(sc->N_cr, -0.01, 1e-12, 1e-14);
+    ck_assert_close(sc->Es_h, 3.0, 1e-12, 1e-14);
+    ck_assert_close(sc->Etheta_h, 4.0, 1e-12, 1e-14);
+    ck_assert_close(sc->nu_s, 0.2, 1e-12, 1e-14);
+    ck_assert_close(sc->nu_theta, 0.1, 1e-12, 1e-14);
+    ck_assert_close(sc->C_h, 0.5, 1e-12, 1e-14);
     ck_assert_int_eq(sc->distribution, PRES_TABLE);
     ck_assert_str_eq(sc->pressure_file, made[0]);
-    ck_assert_close(sc->P, 0.25);
-    ck_assert_close(sc->solver.rtol, 1e-6);
-    ck_assert_close(sc->solver.atol, 1e-9);
+    ck_assert_close(sc->P, 0.25, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.rtol, 1e-6, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.atol, 1e-9, 1e-12, 1e-14);
     ck_assert_int_eq(sc->solver.method, METHOD_MULTIPLE);
     ck_assert_int_eq(sc->solver.nodes, 12);
     ck_assert_int_eq(sc->solver.max_iterations, 30);
     ck_assert_int_eq(sc->solver.max_events, 100);
     ck_assert_int_eq(sc->solver.max_steps, 5000);
-    ck_assert_close(sc->solver.apex_eps_phi, 0.01);
+    ck_assert_close(sc->solver.apex_eps_phi, 0.01, 1e-12, 1e-14);
     ck_assert_int_eq(sc->solver.march_steps, 500);
-    ck_assert_close(sc->solver.march_delta1, 0.05);
-    ck_assert_close(sc->solver.march_delta2, 0.002);
+    ck_assert_close(sc->solver.march_delta1, 0.05, 1e-12, 1e-14);
+    ck_assert_close(sc->solver.march_delta2, 0.002, 1e-12, 1e-14);
     ck_assert_msg(canopy_scene_validate(sc) == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     ck_assert_uint_eq(sc->pressure_table.n, 2);
     canopy_scene_free(sc);
@@ -340,9 +336,9 @@ START_TEST(indented_keys_should_not_be_taken_for_continuation_lines)
     int st;
     canopy_scene *sc = load_text("[material]\n  Eh = 2\n\tnu = 0.3\n  [load]\n   P = 0.2\n", &st);
     ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
-    ck_assert_close(sc->Eh, 2.0);
-    ck_assert_close(sc->nu, 0.3);
-    ck_assert_close(sc->P, 0.2);
+    ck_assert_close(sc->Eh, 2.0, 1e-12, 1e-14);
+    ck_assert_close(sc->nu, 0.3, 1e-12, 1e-14);
+    ck_assert_close(sc->P, 0.2, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -354,8 +350,8 @@ START_TEST(comments_blank_lines_and_crlf_should_be_accepted)
                                  "[ material ]\r\nnu = 0.25\r\n",
                                  &st);
     ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
-    ck_assert_close(sc->P, 0.3);
-    ck_assert_close(sc->nu, 0.25);
+    ck_assert_close(sc->P, 0.3, 1e-12, 1e-14);
+    ck_assert_close(sc->nu, 0.25, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -365,7 +361,7 @@ START_TEST(duplicate_key_should_take_the_last_value)
     int st;
     canopy_scene *sc = load_text("[load]\nP = 0.3\nP = 0.7\n", &st);
     ck_assert_int_eq(st, CANOPY_SUCCESS);
-    ck_assert_close(sc->P, 0.7);
+    ck_assert_close(sc->P, 0.7, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -377,7 +373,7 @@ START_TEST(failed_load_should_leave_the_scene_unchanged)
     const char *path = write_file("bad.ini", "[load]\nP = 0.2\n[shape]\nfile = x.dat\n"
                                              "[material]\nnu = 7\n");
     ck_assert_int_eq(canopy_scene_load(sc, path), CANOPY_EINVAL);
-    ck_assert_close(sc->P, 0.3);
+    ck_assert_close(sc->P, 0.3, 1e-12, 1e-14);
     ck_assert_ptr_null(sc->shape_file);
     ck_assert_errmsg_has(sc, "bad.ini:6: [material] nu = 7");
     canopy_scene_free(sc);
@@ -391,8 +387,8 @@ START_TEST(loading_a_second_file_should_replace_only_its_keys)
     ck_assert_int_eq(st, CANOPY_SUCCESS);
     ck_assert_int_eq(canopy_scene_load(sc, write_file("more.ini", "[load]\nP = 0.6\n")),
                      CANOPY_SUCCESS);
-    ck_assert_close(sc->P, 0.6);
-    ck_assert_close(sc->L, 2.0);
+    ck_assert_close(sc->P, 0.6, 1e-12, 1e-14);
+    ck_assert_close(sc->L, 2.0, 1e-12, 1e-14);
     ck_assert_int_eq(sc->shape_type, SHAPE_PARABOLA);
     canopy_scene_free(sc);
 }
@@ -510,8 +506,8 @@ START_TEST(set_should_override_a_file_value)
     ck_assert_int_eq(st, CANOPY_SUCCESS);
     ck_assert_int_eq(canopy_scene_set(sc, "load.P", "0.5", NULL), CANOPY_SUCCESS);
     ck_assert_int_eq(canopy_scene_set(sc, "material.nu", " 0.45 ", NULL), CANOPY_SUCCESS);
-    ck_assert_close(canopy_scene_load_P(sc), 0.5);
-    ck_assert_close(sc->nu, 0.45);
+    ck_assert_close(canopy_scene_load_P(sc), 0.5, 1e-12, 1e-14);
+    ck_assert_close(sc->nu, 0.45, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -696,10 +692,10 @@ START_TEST(shape_table_should_be_read_and_give_the_default_height)
     canopy_scene *sc = validate_text(TABLE_SCENE, &st);
     ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     ck_assert_uint_eq(sc->shape_table.n, 5);
-    ck_assert_close(sc->shape_table.x[1], 0.25);
-    ck_assert_close(sc->shape_table.y[1], 0.9375);
-    ck_assert_close(sc->shape_table.y[4], 0.0);
-    ck_assert_close(sc->height, 1.0);
+    ck_assert_close(sc->shape_table.x[1], 0.25, 1e-12, 1e-14);
+    ck_assert_close(sc->shape_table.y[1], 0.9375, 1e-12, 1e-14);
+    ck_assert_close(sc->shape_table.y[4], 0.0, 1e-12, 1e-14);
+    ck_assert_close(sc->height, 1.0, 1e-12, 1e-14);
     /* again: same table, not appended */
     ck_assert_int_eq(canopy_scene_validate(sc), CANOPY_SUCCESS);
     ck_assert_uint_eq(sc->shape_table.n, 5);
@@ -719,7 +715,7 @@ START_TEST(revalidation_should_reread_a_changed_table)
     fclose(f);
     ck_assert_msg(canopy_scene_validate(sc) == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     ck_assert_uint_eq(sc->shape_table.n, 4);
-    ck_assert_close(sc->height, 2.0);
+    ck_assert_close(sc->height, 2.0, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -871,8 +867,8 @@ START_TEST(pressure_table_should_be_read)
     canopy_scene *sc = validate_text(PRESSURE_SCENE, &st);
     ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     ck_assert_uint_eq(sc->pressure_table.n, 3);
-    ck_assert_close(sc->pressure_table.x[1], 0.5);
-    ck_assert_close(sc->pressure_table.y[1], 2.0);
+    ck_assert_close(sc->pressure_table.x[1], 0.5, 1e-12, 1e-14);
+    ck_assert_close(sc->pressure_table.y[1], 2.0, 1e-12, 1e-14);
     canopy_scene_free(sc);
 }
 END_TEST
@@ -934,9 +930,9 @@ START_TEST(clone_should_be_independent_of_the_original)
     canopy_scene_free(sc);
 
     ck_assert_str_eq(copy->shape_file, made[0]);
-    ck_assert_close(copy->P, 0.4);
+    ck_assert_close(copy->P, 0.4, 1e-12, 1e-14);
     ck_assert_uint_eq(copy->shape_table.n, 5);
-    ck_assert_close(copy->shape_table.y[0], 1.0);
+    ck_assert_close(copy->shape_table.y[0], 1.0, 1e-12, 1e-14);
     ck_assert_int_eq(canopy_scene_validate(copy), CANOPY_SUCCESS);
     canopy_scene_free(copy);
 }
@@ -1038,9 +1034,5 @@ static Suite *scene_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(scene_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(scene_suite());
 }

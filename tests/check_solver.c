@@ -6,6 +6,7 @@
  * the formulation notes report.
  */
 #include "canopy.h"
+#include "check_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -13,37 +14,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* |a - b| <= atol + rtol |b| */
-#define ck_assert_close(a, b, rtol, atol)                                                          \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
-                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
-                      fabs(a_ - b_));                                                              \
-    } while (0)
-
 static const char *PARABOLIC[][2] = {
     {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
     {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
 static const char *ELLIPTIC[][2] = {
     {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"}, {"shape.c", "2"},
     {"shape.height", "2.99"},  {"cords.length", "6"}, {NULL, NULL}};
-
-static canopy_scene *scene_of(const char *base[][2])
-{
-    canopy_scene *sc = canopy_scene_alloc();
-    ck_assert_ptr_nonnull(sc);
-    for (int i = 0; base[i][0]; i++)
-        ck_assert_msg(canopy_scene_set(sc, base[i][0], base[i][1], NULL) == CANOPY_SUCCESS, "%s",
-                      canopy_scene_errmsg(sc));
-    return sc;
-}
-
-static void set(canopy_scene *sc, const char *key, const char *value)
-{
-    ck_assert_msg(canopy_scene_set(sc, key, value, NULL) == CANOPY_SUCCESS, "%s",
-                  canopy_scene_errmsg(sc));
-}
 
 static canopy_solver *solver_of(canopy_scene *sc)
 {
@@ -379,9 +355,5 @@ static Suite *solver_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(solver_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return run_suite(solver_suite());
 }

@@ -1,0 +1,51 @@
+/*
+ * Shared by the Check suites: the relative-plus-absolute tolerance
+ * assertion, the scene builder from key/value pairs, and the runner that
+ * makes main return failure when any test failed (so that ctest sees it).
+ */
+#ifndef CANOPY_CHECK_UTIL_H
+#define CANOPY_CHECK_UTIL_H
+
+#include "canopy.h"
+
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+
+/* |a - b| <= atol + rtol |b| */
+#define ck_assert_close(a, b, rtol, atol)                                                          \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        ck_assert_msg(fabs(a_ - b_) <= (atol) + (rtol)*fabs(b_),                                   \
+                      "%s = %.17g differs from %s = %.17g by %.3g", #a, a_, #b, b_,                \
+                      fabs(a_ - b_));                                                              \
+    } while (0)
+
+/* Sets one key, failing the test with the library's message. */
+static inline void set(canopy_scene *sc, const char *key, const char *value)
+{
+    ck_assert_msg(canopy_scene_set(sc, key, value, NULL) == CANOPY_SUCCESS, "%s",
+                  canopy_scene_errmsg(sc));
+}
+
+/* A scene from {key, value} pairs ending with {NULL, NULL}. */
+static inline canopy_scene *scene_of(const char *base[][2])
+{
+    canopy_scene *sc = canopy_scene_alloc();
+    ck_assert_ptr_nonnull(sc);
+    for (int i = 0; base[i][0]; i++)
+        set(sc, base[i][0], base[i][1]);
+    return sc;
+}
+
+/* Runs a suite; the exit status of main. */
+static inline int run_suite(Suite *s)
+{
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
+
+#endif
