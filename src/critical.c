@@ -322,7 +322,7 @@ int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critica
         prev = cur;
         have_prev = 1;
     }
-    qsort(ev.v, ev.n, sizeof *ev.v, by_load);
+    if (ev.n > 1) qsort(ev.v, ev.n, sizeof *ev.v, by_load);
     for (size_t i = 0; i < ev.n && i < cap; i++)
         out[i] = ev.v[i];
     *count = ev.n;

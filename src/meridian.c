@@ -333,7 +333,13 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         if (fn(user, sout[k], y, m->zone)) return CANOPY_SUCCESS;
         k++;
     }
-    for (;;) {
+    for (long nsteps = 0;; nsteps++) {
+        if (nsteps >= m->set->max_steps) {
+            accumulate(m);
+            return set_error(err, CANOPY_EINTEGRATE,
+                             "more than solver.max_steps = %ld steps by s = %.6g",
+                             m->set->max_steps, s);
+        }
         int flag = CVode(cv, sb, yv, &s, CV_ONE_STEP);
         y = N_VGetArrayPointer(yv);
         if (flag < 0) {
