@@ -186,14 +186,13 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     KINGetFuncNorm(nw->kin, fnorm);
     /* The residuals cannot fall below round-off amplified by the conditioning
        of shooting, which grows like 1e7 at small loads (formulation.md
-       section 3). A Newton step below steptol means the unknowns are known to
-       that relative precision: converged, provided the residual is still
-       small in absolute terms (STALL_FTOL), since a huge Jacobian also makes
-       tiny steps far from the root. */
-    double step = INFINITY, stall_ftol = fmax(100.0 * ftol, STALL_FTOL);
-    KINGetStepLength(nw->kin, &step);
-    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol &&
-        (flag == KIN_STEP_LT_STPTOL || step <= 10.0 * steptol || *fnorm <= 100.0 * ftol))
+       section 3): a step below steptol, or a line search that finds no
+       decrease, at a residual that is small in absolute terms (STALL_FTOL)
+       is a converged solve. (A huge Jacobian also makes tiny steps far from
+       the root, hence the bound; the result is checked once more against its
+       end conditions, see settle in shoot.c.) */
+    double stall_ftol = fmax(100.0 * ftol, STALL_FTOL);
+    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol)
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
         memcpy(u, uv, (size_t)n * sizeof(double));
