@@ -317,7 +317,15 @@ int main(int argc, char **argv)
         }
         canopy_scene_free(sc);
         sc = load_scene(dir, c->file, kring, err, sizeof err);
-        if (sc && timed_solve(sc, c->P, &ring, err, sizeof err) == 0) {
+        int ring_ok = sc && timed_solve(sc, c->P, &ring, err, sizeof err) == 0;
+        if (ring_ok && ring.r.pressure == ref.r.pressure &&
+            ring.r.rhs_evaluations == ref.r.rhs_evaluations) {
+            fprintf(md,
+                    "Reference p = %.12g, lambda_theta0 = %.12g, max N_s = %.12g, %d zone(s). "
+                    "Not cross-checked: `solver.direction = ring` gives the identical solve here "
+                    "(the apex route always shoots from the apex down).\n\n",
+                    ref.r.pressure, ref.r.lambda_theta0, ref.r.max_Ns, ref.r.nzones);
+        } else if (ring_ok) {
             errors(&ring, &ref.r);
             fmt_err(b4, sizeof b4, ring.eif);
             fprintf(md,
@@ -449,7 +457,7 @@ int main(int argc, char **argv)
                         "CVODE error range |\n");
         if (mp.ok && cv[5].ok)
             fprintf(md,
-                    "| paper settings against default rtol 1e-8: time ratio, err p | %.0f, %.1e "
+                    "| paper settings against default rtol 1e-8: time ratio, err p | %.2g, %.1e "
                     "vs %.1e |\n",
                     mp.seconds / cv[5].seconds, mp.ep, cv[5].ep);
         fprintf(md, "\n");
@@ -577,6 +585,10 @@ int main(int argc, char **argv)
                     "ratio %.1f (target <= 10).\n\n",
                     pow(5.0 / 0.001, 1.0 / (NL - 1)), total, bad, t[0], mlo, nlo, mhi, nhi,
                     mlo / mhi);
+            int iw = 1;
+            for (int i = 2; i < NL; i++)
+                if (t[i] > t[iw]) iw = i;
+            fprintf(md, "Slowest warm step: to P = %.4g, %.3g s.\n\n", loads[iw], t[iw]);
             fprintf(md, "| P | CPU s of the step to P |\n|---|---|\n");
             for (int i = 0; i < NL; i += 6)
                 fprintf(md, "| %.4g | %.3g |\n", loads[i], t[i]);

@@ -6,7 +6,9 @@
 set multiplot layout 3, 2 title figtitle font ',16'
 set xlabel L_s
 set autoscale xfix
-set key top left horizontal maxrows 1 nobox samplen 2 reverse Left font ',12'
+# One row: the key is opaque and, wrapped onto two rows, hid the top of the
+# curves (Fig. 12(e)); the short title 'zone end' keeps the three entries narrow.
+set key top left horizontal maxcols 3 maxrows 1 nobox samplen 2 width -1 reverse Left font ',12'
 # Room above the curves for the key.
 set offsets graph 0, graph 0, graph 0.3, graph 0
 do for [i = 1:3] {
@@ -17,7 +19,7 @@ do for [i = 1:3] {
     set ylabel L_N
     cmd = add(f, "u 1:7 w l ls 1 t 'N_s'")
     cmd = add(f, "u 1:8 w l ls 2 t 'N_θ'")
-    cmd = add(f, "u (wz_x(1)):8 w p ls 10 " . (wrinkled(f) ? "t 'zone boundary'" : 'notitle'))
+    cmd = add(f, "u (wz_x(1)):8 w p ls 10 " . (wrinkled(f) ? "t 'zone end'" : 'notitle'))
     missing = miss(f, 'P = ' . P)
     eval(panel(cmd))
     cmd = ''
