@@ -105,7 +105,8 @@ static void *thread_main(void *arg)
     X(lambda_theta0)                                                                               \
     X(reaction)                                                                                    \
     X(nzones)                                                                                      \
-    X(zones) X(wrinkle_fraction) X(max_Ns) X(max_Ntheta) X(max_lambda_s) X(max_lambda_theta)       \
+    X(zones)                                                                                       \
+    X(wrinkle_fraction) X(max_Ns) X(max_Ntheta) X(max_lambda_s) X(max_lambda_theta)                \
         X(min_wrinkle_margin) X(s_min_margin) X(top_height) X(meridian_length) X(apex_stretch)     \
             X(apex_curvature) X(newton_iterations) X(rhs_evaluations) X(ode_steps) X(shots)        \
                 X(residual_norm)

@@ -19,25 +19,15 @@ if [ $# -ne 2 ]; then
 fi
 canopy=$1
 root=$2
-passed=0
-failed=0
 todo=0
 limit=${CANOPY_TEST_TIMEOUT:-60}
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/canopy_bad.XXXXXX") || exit 2
-trap 'chmod -R u+w "$work" 2>/dev/null; rm -rf "$work"' EXIT
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
+cli_setup bad
 cd "$work" || exit 2
 
-pass() { passed=$((passed + 1)); echo "ok    $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL  $1${2:+: $2}"; }
 
-# run ARGS...: canopy ARGS under timeout, leaving $rc, $out and $err.
-run() {
-    timeout "$limit" "$canopy" "$@" >"$work/stdout" 2>"$work/stderr"
-    rc=$?
-    out=$(cat "$work/stdout")
-    err=$(cat "$work/stderr")
-}
 
 # expect NAME STATUS TEXTS ARGS...: canopy ARGS exits STATUS with one stderr
 # line "canopy: ..." containing every '|'-separated part of TEXTS.

@@ -14,24 +14,12 @@ if [ $# -ne 2 ]; then
 fi
 canopy=$1
 root=$2
-passed=0
-failed=0
-skipped=0
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/canopy_cli.XXXXXX") || exit 2
-trap 'rm -rf "$work"' EXIT
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
+cli_setup cli
 
-pass() { passed=$((passed + 1)); echo "ok    $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL  $1${2:+: $2}"; }
-skip() { skipped=$((skipped + 1)); echo "skip  $1${2:+: $2}"; }
 
-# run ARGS...: runs canopy, leaving $rc, $out (stdout) and $err (stderr).
-run() {
-    "$canopy" "$@" >"$work/stdout" 2>"$work/stderr"
-    rc=$?
-    out=$(cat "$work/stdout")
-    err=$(cat "$work/stderr")
-}
 
 # expect_error NAME STATUS TEXT ARGS...: canopy ARGS exits STATUS with exactly
 # one stderr line starting "canopy: " and containing TEXT.

@@ -16,22 +16,12 @@ fi
 canopy=$1
 root=$2
 scene="$root/examples/scenes/parabolic_hole.ini"
-passed=0
-failed=0
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/canopy_critical.XXXXXX") || exit 2
-trap 'rm -rf "$work"' EXIT
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
+cli_setup critical
 
-pass() { passed=$((passed + 1)); echo "ok    $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL  $1${2:+: $2}"; }
 
-# run ARGS...: runs canopy, leaving $rc, $out (stdout) and $err (stderr).
-run() {
-    "$canopy" "$@" >"$work/stdout" 2>"$work/stderr"
-    rc=$?
-    out=$(cat "$work/stdout")
-    err=$(cat "$work/stderr")
-}
 
 # expect_status NAME STATUS TEXT ARGS...: exits STATUS, stderr mentions TEXT.
 expect_status() {
