@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by the CLI test scripts (sourced): the scratch folder, the pass /
 # fail / skip counters and run, which runs canopy under an optional time
 # limit ($limit, default none) and leaves $rc, $out (stdout) and $err
