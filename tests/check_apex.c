@@ -33,11 +33,7 @@ static canopy_result solve_apex(double P, const char *key, const char *value, co
     canopy_scene *sc = apex_scene("3");
     if (key) ck_assert_int_eq(canopy_scene_set(sc, key, value, NULL), 0);
     if (rtol) ck_assert_int_eq(canopy_scene_set(sc, "solver.rtol", rtol, NULL), 0);
-    canopy_solver *s = canopy_solver_alloc(sc);
-    ck_assert_msg(s != NULL, "%s", canopy_scene_errmsg(sc));
-    canopy_result r;
-    ck_assert_msg(canopy_solve(s, P, &r) == CANOPY_SUCCESS, "%s", canopy_solver_errmsg(s));
-    canopy_solver_free(s);
+    canopy_result r = solve_once(sc, P);
     canopy_scene_free(sc);
     return r;
 }

@@ -59,16 +59,6 @@ static int hooke_wrinkled(double Ns, double Ncr, double *ls, double *dls, void *
     return *ls > 0.0 ? 0 : 1;
 }
 
-static canopy_result solve(canopy_scene *sc, double P)
-{
-    canopy_solver *s = canopy_solver_alloc(sc);
-    ck_assert_msg(s != NULL, "%s", canopy_scene_errmsg(sc));
-    canopy_result r;
-    ck_assert_msg(canopy_solve(s, P, &r) == CANOPY_SUCCESS, "%s", canopy_solver_errmsg(s));
-    canopy_solver_free(s);
-    return r;
-}
-
 static void assert_same(const canopy_result *a, const canopy_result *b, double tol)
 {
     ck_assert_close(a->pressure, b->pressure, tol, 0);
@@ -82,13 +72,13 @@ static void assert_same(const canopy_result *a, const canopy_result *b, double t
 START_TEST(user_callbacks_restating_the_built_ins_should_reproduce_them)
 {
     canopy_scene *sc = scene_of(PARABOLIC);
-    canopy_result ref = solve(sc, 0.4);
+    canopy_result ref = solve_once(sc, 0.4);
     double coef[3] = {-1.9, 2.9, 2.0}, one = 1.0, law_data[2] = {1.0, 0.5};
     ck_assert_int_eq(canopy_scene_set_shape(sc, parabola, 0.0, 2.0, coef), CANOPY_SUCCESS);
     ck_assert_int_eq(canopy_scene_set_pressure(sc, constant, &one), CANOPY_SUCCESS);
     canopy_material_law law = {hooke_taut, hooke_wrinkled, 1.0, law_data};
     ck_assert_int_eq(canopy_scene_set_material(sc, &law), CANOPY_SUCCESS);
-    canopy_result r = solve(sc, 0.4);
+    canopy_result r = solve_once(sc, 0.4);
     /* the same formulas through other code paths: round-off apart */
     assert_same(&r, &ref, 1e-9);
     canopy_scene_free(sc);
@@ -100,9 +90,9 @@ START_TEST(a_doubled_user_pressure_should_halve_p0_and_keep_the_shape)
     canopy_scene *sc = scene_of(PARABOLIC);
     double one = 1.0, two = 2.0;
     ck_assert_int_eq(canopy_scene_set_pressure(sc, constant, &one), CANOPY_SUCCESS);
-    canopy_result a = solve(sc, 0.6);
+    canopy_result a = solve_once(sc, 0.6);
     ck_assert_int_eq(canopy_scene_set_pressure(sc, constant, &two), CANOPY_SUCCESS);
-    canopy_result b = solve(sc, 0.6);
+    canopy_result b = solve_once(sc, 0.6);
     ck_assert_close(b.pressure, 0.5 * a.pressure, 1e-7, 0);
     ck_assert_close(b.lambda_theta0, a.lambda_theta0, 1e-7, 0);
     ck_assert_close(b.wrinkle_fraction, a.wrinkle_fraction, 1e-6, 1e-9);

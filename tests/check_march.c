@@ -59,11 +59,7 @@ static canopy_result cvode_solution(const char *base[][2], double P)
     canopy_scene *sc = scene_of(base);
     set(sc, "solver.rtol", "1e-11");
     set(sc, "solver.atol", "1e-13");
-    canopy_solver *s = canopy_solver_alloc(sc);
-    ck_assert_msg(s != NULL, "%s", canopy_scene_errmsg(sc));
-    canopy_result r;
-    ck_assert_msg(canopy_solve(s, P, &r) == CANOPY_SUCCESS, "%s", canopy_solver_errmsg(s));
-    canopy_solver_free(s);
+    canopy_result r = solve_once(sc, P);
     canopy_scene_free(sc);
     return r;
 }

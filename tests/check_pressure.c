@@ -140,6 +140,22 @@ static void write_file(const char *path, const char *text)
     fclose(fp);
 }
 
+/* The parabolic canopy (55) with distribution = table and, unless path is
+   NULL, the table at path. */
+static canopy_scene *table_scene(const char *path)
+{
+    const char *kv[][2] = {{"shape.type", "parabola"},
+                           {"shape.a", "-1.9"},
+                           {"shape.b", "2.9"},
+                           {"shape.c", "2"},
+                           {"shape.height", "2"},
+                           {"cords.length", "4"},
+                           {"pressure.distribution", "table"},
+                           {path ? "pressure.table" : NULL, path},
+                           {NULL, NULL}};
+    return scene_of(kv);
+}
+
 /* The shipped illustrative table, read through a scene: the knots come
    back, and between them f stays between the neighbouring values (PCHIP
    neither overshoots a maximum nor undershoots toward zero). */
@@ -150,15 +166,7 @@ START_TEST(illustrative_table_should_load_and_stay_between_its_neighbouring_valu
     snprintf(path, sizeof path, "%s/examples/data/pressure_illustrative.dat", src ? src : "..");
     const double x[] = {0, 0.1, 0.25, 0.5, 0.75, 0.9, 1},
                  f[] = {0.55, 0.8, 1.05, 1.2, 1.0, 0.7, 0.45};
-    canopy_scene *sc = canopy_scene_alloc();
-    ck_assert_int_eq(canopy_scene_set(sc, "shape.type", "parabola", NULL), 0);
-    const char *kv[][2] = {{"shape.a", "-1.9"},   {"shape.b", "2.9"},
-                           {"shape.c", "2"},      {"shape.height", "2"},
-                           {"cords.length", "4"}, {"pressure.distribution", "table"},
-                           {NULL, NULL}};
-    for (int i = 0; kv[i][0]; i++)
-        ck_assert_int_eq(canopy_scene_set(sc, kv[i][0], kv[i][1], NULL), 0);
-    ck_assert_int_eq(canopy_scene_set(sc, "pressure.table", path, NULL), 0);
+    canopy_scene *sc = table_scene(path);
     ck_assert_msg(canopy_scene_validate(sc) == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
     pressure pr;
     char err[ERRMSG_LEN];
@@ -209,14 +217,7 @@ START_TEST(bad_pressure_tables_should_be_rejected_with_a_message)
     snprintf(path, sizeof path, "/tmp/check_pressure_%ld.dat", (long)getpid());
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         write_file(path, cases[k][0]);
-        canopy_scene *sc = canopy_scene_alloc();
-        ck_assert_int_eq(canopy_scene_set(sc, "shape.type", "parabola", NULL), 0);
-        const char *kv[][2] = {{"shape.a", "-1.9"},   {"shape.b", "2.9"},
-                               {"shape.c", "2"},      {"shape.height", "2"},
-                               {"cords.length", "4"}, {"pressure.distribution", "table"},
-                               {NULL, NULL}};
-        for (int i = 0; kv[i][0]; i++)
-            ck_assert_int_eq(canopy_scene_set(sc, kv[i][0], kv[i][1], NULL), 0);
+        canopy_scene *sc = table_scene(NULL);
         ck_assert_int_eq(canopy_scene_validate(sc), CANOPY_EINVAL);
         ck_assert_ptr_nonnull(strstr(canopy_scene_errmsg(sc), "[pressure] table"));
         ck_assert_int_eq(canopy_scene_set(sc, "pressure.table", path, NULL), 0);

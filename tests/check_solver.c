@@ -40,10 +40,7 @@ static canopy_result solve_scene(const char *base[][2], double P, const char *ke
 {
     canopy_scene *sc = scene_of(base);
     if (key) set(sc, key, value);
-    canopy_solver *s = solver_of(sc);
-    canopy_result r;
-    solve(s, P, &r);
-    canopy_solver_free(s);
+    canopy_result r = solve_once(sc, P);
     canopy_scene_free(sc);
     return r;
 }

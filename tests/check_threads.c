@@ -98,18 +98,33 @@ static void *thread_main(void *arg)
 }
 
 /* Every field of canopy_result but cpu_seconds, compared as bytes (padding
-   excluded, NaN equal to itself). */
-#define RESULT_FIELDS(X)                                                                           \
-    X(load)                                                                                        \
-    X(pressure)                                                                                    \
-    X(lambda_theta0)                                                                               \
-    X(reaction)                                                                                    \
-    X(nzones)                                                                                      \
-    X(zones)                                                                                       \
-    X(wrinkle_fraction) X(max_Ns) X(max_Ntheta) X(max_lambda_s) X(max_lambda_theta)                \
-        X(min_wrinkle_margin) X(s_min_margin) X(top_height) X(meridian_length) X(apex_stretch)     \
-            X(apex_curvature) X(newton_iterations) X(rhs_evaluations) X(ode_steps) X(shots)        \
-                X(residual_norm)
+   excluded, NaN equal to itself). (clang-format 14 does not settle on a
+   layout for this list.) */
+// clang-format off
+#define RESULT_FIELDS(X) \
+    X(load) \
+    X(pressure) \
+    X(lambda_theta0) \
+    X(reaction) \
+    X(nzones) \
+    X(zones) \
+    X(wrinkle_fraction) \
+    X(max_Ns) \
+    X(max_Ntheta) \
+    X(max_lambda_s) \
+    X(max_lambda_theta) \
+    X(min_wrinkle_margin) \
+    X(s_min_margin) \
+    X(top_height) \
+    X(meridian_length) \
+    X(apex_stretch) \
+    X(apex_curvature) \
+    X(newton_iterations) \
+    X(rhs_evaluations) \
+    X(ode_steps) \
+    X(shots) \
+    X(residual_norm)
+// clang-format on
 
 static const char *first_difference(const canopy_result *a, const canopy_result *b)
 {

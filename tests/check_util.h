@@ -38,6 +38,19 @@ static inline canopy_scene *scene_of(const char *base[][2])
     return sc;
 }
 
+/* Solves the scene once at load P with a fresh solver, failing the test
+   with the library's message. */
+static inline canopy_result solve_once(canopy_scene *sc, double P)
+{
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_msg(s != NULL, "%s", canopy_scene_errmsg(sc));
+    canopy_result r;
+    ck_assert_msg(canopy_solve(s, P, &r) == CANOPY_SUCCESS, "P = %g: %s", P,
+                  canopy_solver_errmsg(s));
+    canopy_solver_free(s);
+    return r;
+}
+
 /* Runs a suite; the exit status of main. */
 static inline int run_suite(Suite *s)
 {
