@@ -187,6 +187,8 @@ typedef int (*sample_fn)(void *user, double s, const double *y, int zone);
 /* Pointwise quantities at a state (closure of formulation.md section 1). */
 typedef struct {
     double z, r, Ns, Nt, ls, lt, margin; /* margin = N_theta,taut - N_cr */
+    double r_s;                          /* dr/ds of the undeformed meridian */
+    double dmargin[2];                   /* d margin / d(N_s, lambda_theta) */
     int zone;
 } point_values;
 

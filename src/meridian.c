@@ -54,8 +54,9 @@ struct meridian {
 
 int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv)
 {
-    double d[4], ls_t, Nt_t;
-    geometry_eval(m->geo, geometry_t_at(m->geo, s), &pv->z, &pv->r, NULL, NULL, NULL, NULL);
+    double d[4], ls_t, Nt_t, zt, rt;
+    geometry_eval(m->geo, geometry_t_at(m->geo, s), &pv->z, &pv->r, &zt, &rt, NULL, NULL);
+    pv->r_s = rt / hypot(zt, rt);
     if (pv->r > 0.0) {
         pv->Ns = y[Y_F] / pv->r;
         pv->lt = y[Y_RB] / pv->r;
@@ -65,6 +66,7 @@ int meridian_point(const meridian *m, double s, const double *y, int zone, point
     }
     if (material_taut(m->mat, pv->Ns, pv->lt, &ls_t, &Nt_t, d) != 0) return -1;
     pv->margin = Nt_t - m->mat->Ncr;
+    pv->dmargin[0] = d[2], pv->dmargin[1] = d[3];
     pv->zone = zone;
     if (zone == ZONE_TAUT) {
         pv->ls = ls_t;
@@ -135,14 +137,13 @@ static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
 
 /* d/ds of the wrinkle margin g = N_theta,taut(N_s, lambda_theta) - N_cr along
    the solution, from N_s = F / r, lambda_theta = rb / r and the equations. */
-static double margin_slope(const meridian *m, double s, const double *y, const point_values *pv)
+static double margin_slope(const point_values *pv, const double *y)
 {
-    double zt, rt, ls_t, Nt_t, d[4];
-    geometry_eval(m->geo, geometry_t_at(m->geo, s), NULL, NULL, &zt, &rt, NULL, NULL);
-    if (!(pv->r > 0.0) || material_taut(m->mat, pv->Ns, pv->lt, &ls_t, &Nt_t, d) != 0) return 0.0;
-    double rp = rt / hypot(zt, rt), c = cos(y[Y_PHB]);
-    double dNs = (-pv->Nt * c - pv->Ns * rp) / pv->r, dlt = (-pv->ls * c - pv->lt * rp) / pv->r;
-    return d[2] * dNs + d[3] * dlt;
+    if (!(pv->r > 0.0)) return 0.0;
+    double c = cos(y[Y_PHB]);
+    double dNs = (-pv->Nt * c - pv->Ns * pv->r_s) / pv->r;
+    double dlt = (-pv->ls * c - pv->lt * pv->r_s) / pv->r;
+    return pv->dmargin[0] * dNs + pv->dmargin[1] * dlt;
 }
 
 /* The roots: the margin (zone interfaces), its extrema (where a zone thinner
@@ -163,7 +164,7 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
     }
     g[ROOT_ZONE] = pv.margin;
     g[ROOT_STRETCH] = pv.ls;
-    g[ROOT_EXTREMUM] = margin_slope(m, s, y, &pv);
+    g[ROOT_EXTREMUM] = margin_slope(&pv, y);
     return 0;
 }
 
