@@ -155,7 +155,7 @@ int apex_cold(canopy_solver *S, double P)
     double la = hp->lambda_s[hp->count - 1];
     double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
     st = ms_apex_init(S, hp, P, la, p);
-    if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P);
+    if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P, S->set.max_iterations);
 done:
     canopy_profile_free(hp);
     canopy_solver_free(H);

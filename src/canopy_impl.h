@@ -254,20 +254,26 @@ const double *newton_last_jacobian(const newton *nw, const double *u);
 typedef struct {
     int nseg;
     int apex; /* from the apex down: s[0] = s_Q > ... > s[nseg] = 0, block 0 (lambda_a, p) */
-    double *s, *u, *u_prev;
-    double P, P_prev;
-    int have_prev;
+    double *s, *u, *u_prev, *u_prev2; /* the solution and the two before it */
+    double P, P_prev, P_prev2;
+    int have_prev; /* how many of those two exist */
+    double F_end;  /* F at the end of the last segment, last evaluation */
     newton *nw;
 } multishoot;
 
 /* Starts multiple shooting from the solution the solver holds. */
 int ms_start(canopy_solver *S);
-/* Newton on the multiple-shooting equations at load P from a secant or
-   zero-order prediction; on success the solver holds the new solution. */
-int ms_solve_at(canopy_solver *S, double P);
+/* Newton (at most max_iters iterations) on the multiple-shooting equations
+   at load P from a secant or zero-order prediction; on success the solver
+   holds the new solution. */
+int ms_solve_at(canopy_solver *S, double P, int max_iters);
 /* Places the nodes anew from the held solution when the growth of the
    solutions between nodes calls for it. */
 int ms_adapt(canopy_solver *S);
+/* The growth int kappa ds of the held layout by the trapezoidal rule on the
+   node values of F (no integration): the total, and in *worst the largest
+   over one segment. */
+double ms_growth(const canopy_solver *S, double *worst);
 int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
               double *yend);
 void ms_free(multishoot *ms);
@@ -309,10 +315,11 @@ struct canopy_solver {
     multishoot ms;
     /* the converged solution this solver holds (incremental loading) */
     int have_solution;
-    double P, u[2];        /* load, (lambda_theta0, p0) */
-    double FE;             /* F at the ring, for ring-down shooting */
-    double dudP[2];        /* tangent at the solution */
-    int newton_iterations; /* accumulated over the current solve */
+    double P, u[2];           /* load, (lambda_theta0, p0) */
+    double FE;                /* F at the ring, for ring-down shooting */
+    double dudP[2];           /* tangent at the solution */
+    double P_prev, u_prev[2]; /* the solution before it, for the predictor (P_prev = 0: none) */
+    int newton_iterations;    /* accumulated over the current solve */
     /* data of the system being solved */
     double cur_P, cur_p;
     double cache_dP[2];
@@ -326,6 +333,12 @@ struct canopy_solver {
 /* The state at the skirt C for load P and hoop stretch lt0: (6), (17)-(21).
    dy0 (may be NULL) receives d(rb, phb, F)/d lt0. Returns -1 if rb0 >= L. */
 int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0);
+
+/* Makes (P, u) the held solution; the one held before becomes the previous
+   one of the predictor. */
+void hold_solution(canopy_solver *S, double P, const double *u);
+/* Forgets the held solution. */
+void drop_solution(canopy_solver *S);
 
 /* Residual tolerances of Newton (shoot.c). */
 double newton_ftol(const canopy_solver *S);

@@ -175,8 +175,8 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
 static int integrator_init(meridian *m, struct integrator *it, int n)
 {
     const solver_settings *set = m->set;
-    it->y = N_VNew_Serial(n, m->ctx);
-    it->ytmp = N_VNew_Serial(n, m->ctx);
+    it->y = vector_new(n, m->ctx);
+    it->ytmp = vector_new(n, m->ctx);
     if (!it->y || !it->ytmp) return -1;
     N_VConst(0.0, it->y);
     it->cvode = CVodeCreate(CV_ADAMS, m->ctx);

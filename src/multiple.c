@@ -23,8 +23,10 @@
 #define MU 5
 #define ML 5
 /* Growth exponent int kappa ds allowed per segment, and the limits of the
-   automatic node count. */
-#define BUDGET 2.0
+   automatic node count. A budget of 4 (growth e^4 per segment) halves the
+   segments of a budget of 2 at the same accuracy of the identities
+   (check_hard); 6 breaks the apex tests. */
+#define BUDGET 4.0
 #define MIN_SEGMENTS 4
 #define MAX_SEGMENTS 4000
 /* Points at which the held solution is sampled to place nodes. */
@@ -107,6 +109,7 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
         }
         /* the end conditions: at C for the apex (cord_residuals), else at
            the ring as in single shooting */
+        S->ms.F_end = y[Y_F];
         int r = 4 * (n - 1);
         double J[2 * 4];
         const double *cols = &de[0][0];
@@ -159,9 +162,16 @@ static double stiffness(const material *m)
     return m->law.modulus;
 }
 
+/* The automatic segment count for a total growth int kappa ds. */
+static int segments_for(double total)
+{
+    int n = (int)ceil(total / BUDGET);
+    return n < MIN_SEGMENTS ? MIN_SEGMENTS : n > MAX_SEGMENTS ? MAX_SEGMENTS : n;
+}
+
 /* Nodes at equal increments of int kappa ds over the held solution; nseg is
    solver.nodes when set, else the budget decides. */
-static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *worst)
+static int place_nodes(canopy_solver *S, double **nodes, int *nseg)
 {
     /* the outputs plus a row at each zone interface */
     size_t cap = PLACE_POINTS + (size_t)S->set.max_events + 1;
@@ -193,20 +203,7 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg, double *wors
         cum[i] = cum[i - 1] + 0.5 * (k0 + k1) * (a.s[i] - a.s[i - 1]);
     }
     double total = cum[a.n - 1];
-    /* the growth over the current segments, if any, to decide on re-placing */
-    *worst = 0.0;
-    for (int k = 0; S->ms_active && k < S->ms.nseg; k++) {
-        size_t i0 = 0, i1 = 0;
-        double lo = fmin(S->ms.s[k], S->ms.s[k + 1]), hi = fmax(S->ms.s[k], S->ms.s[k + 1]);
-        while (i0 + 1 < a.n && a.s[i0] < lo)
-            i0++;
-        while (i1 + 1 < a.n && a.s[i1] < hi)
-            i1++;
-        *worst = fmax(*worst, cum[i1] - cum[i0]);
-    }
-    int n = S->set.nodes > 0 ? S->set.nodes : (int)ceil(total / BUDGET);
-    if (n < MIN_SEGMENTS) n = MIN_SEGMENTS;
-    if (n > MAX_SEGMENTS) n = MAX_SEGMENTS;
+    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(total);
     double *s = malloc((size_t)(n + 1) * sizeof *s);
     if (!s) {
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
@@ -258,10 +255,11 @@ static int collect_nodes(void *user, double s, const double *y, int zone)
 static int build(canopy_solver *S, double *nodes, int nseg)
 {
     int N = nunknowns(nseg);
-    double *u = malloc((size_t)N * sizeof *u), *up = malloc((size_t)N * sizeof *up);
+    double *u = malloc((size_t)N * sizeof *u), *up = calloc((size_t)N, sizeof *up);
+    double *up2 = calloc((size_t)N, sizeof *up2);
     newton *nw = NULL;
     int st = CANOPY_SUCCESS;
-    if (!u || !up) {
+    if (!u || !up || !up2) {
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         goto fail;
     }
@@ -297,46 +295,65 @@ static int build(canopy_solver *S, double *nodes, int nseg)
     S->ms.s = nodes;
     S->ms.u = u;
     S->ms.u_prev = up;
+    S->ms.u_prev2 = up2;
     S->ms.P = S->P;
     S->ms.have_prev = 0;
+    S->ms.F_end = NAN;
     S->ms.nw = nw;
     S->ms_active = 1;
     return CANOPY_SUCCESS;
 fail:
-    free(u), free(up), free(nodes);
+    free(u), free(up), free(up2), free(nodes);
     return st;
 }
 
 int ms_start(canopy_solver *S)
 {
-    double *nodes, worst;
+    double *nodes;
     int nseg;
     S->ms_active = 0;
-    int st = place_nodes(S, &nodes, &nseg, &worst);
+    int st = place_nodes(S, &nodes, &nseg);
     return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+}
+
+double ms_growth(const canopy_solver *S, double *worst)
+{
+    const multishoot *ms = &S->ms;
+    double E = stiffness(&S->mat), total = 0.0, kprev = 0.0, F = NAN;
+    *worst = 0.0;
+    for (int k = 0; k <= ms->nseg; k++) {
+        double y0[NY], d0[2][3], p;
+        if (k < ms->nseg && segment_start(S, ms->u, k, S->P, 0.0, y0, d0, &p) != 0) break;
+        if (k < ms->nseg || isfinite(ms->F_end)) F = k < ms->nseg ? y0[Y_F] : ms->F_end;
+        double kappa = sqrt(E / fmax(F, 1e-300));
+        if (k > 0) {
+            double g = 0.5 * (kprev + kappa) * fabs(ms->s[k] - ms->s[k - 1]);
+            total += g;
+            *worst = fmax(*worst, g);
+        }
+        kprev = kappa;
+        if (k == ms->nseg) return total;
+    }
+    return *worst = INFINITY; /* no start state: the layout must go */
 }
 
 int ms_adapt(canopy_solver *S)
 {
-    double *nodes, worst;
+    /* solver.nodes fixes the layout; else keep it (and the secant
+       predictor) while no segment outgrows the budget by half and the
+       count would not halve */
+    if (S->set.nodes > 0) return CANOPY_SUCCESS;
+    double worst, total = ms_growth(S, &worst);
+    if (worst <= 1.5 * BUDGET && 2 * segments_for(total) >= S->ms.nseg) return CANOPY_SUCCESS;
+    double *nodes;
     int nseg;
-    int st = place_nodes(S, &nodes, &nseg, &worst);
-    if (st != CANOPY_SUCCESS) return st;
-    /* keep the layout (and the secant predictor) while it still fits */
-    if (worst <= 1.5 * BUDGET && 2 * nseg >= S->ms.nseg && S->set.nodes == 0) {
-        free(nodes);
-        return CANOPY_SUCCESS;
-    }
-    if (S->set.nodes > 0 && nseg == S->ms.nseg) {
-        free(nodes);
-        return CANOPY_SUCCESS;
-    }
-    return build(S, nodes, nseg);
+    int st = place_nodes(S, &nodes, &nseg);
+    return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
 }
 
 /* ---- solving ------------------------------------------------------------------- */
 
-int ms_solve_at(canopy_solver *S, double P)
+int ms_solve_at(canopy_solver *S, double P, int max_iters)
 {
     multishoot *ms = &S->ms;
     int n = ms->nseg, N = nunknowns(n), iters = 0;
@@ -346,10 +363,20 @@ int ms_solve_at(canopy_solver *S, double P)
         free(u), free(us), free(fs);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
-    /* secant prediction along the last two solutions of this layout */
-    double w = ms->have_prev && ms->P != ms->P_prev ? (P - ms->P) / (ms->P - ms->P_prev) : 0.0;
+    /* prediction by the polynomial in P through the last two or three
+       solutions of this layout (three while the step is at most twice
+       their spread) */
+    double x0 = ms->P, x1 = ms->P_prev, x2 = ms->P_prev2, L[3] = {1.0, 0.0, 0.0};
+    if (ms->have_prev >= 2 && fabs(P - x0) <= 2.0 * fabs(x0 - x2)) {
+        L[0] = (P - x1) * (P - x2) / ((x0 - x1) * (x0 - x2));
+        L[1] = (P - x0) * (P - x2) / ((x1 - x0) * (x1 - x2));
+        L[2] = (P - x0) * (P - x1) / ((x2 - x0) * (x2 - x1));
+    } else if (ms->have_prev >= 1) {
+        L[1] = (P - x0) / (x1 - x0);
+        L[0] = 1.0 - L[1];
+    }
     for (int i = 0; i < N; i++)
-        u[i] = ms->have_prev ? ms->u[i] + w * (ms->u[i] - ms->u_prev[i]) : ms->u[i];
+        u[i] = L[0] * ms->u[i] + L[1] * ms->u_prev[i] + L[2] * ms->u_prev2[i];
     double ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     us[0] = 1.0, us[1] = ps;
     for (int k = 1; k < n; k++) {
@@ -364,20 +391,20 @@ int ms_solve_at(canopy_solver *S, double P)
     S->cur_P = P;
     S->shot_err[0] = 0;
     int st = newton_solve(ms->nw, system_ms, S, u, us, fs, newton_ftol(S), newton_steptol(S),
-                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
+                          max_iters, &iters, &fnorm, S->errmsg);
     S->newton_iterations += iters;
     if (st == CANOPY_SUCCESS) {
-        memcpy(ms->u_prev, ms->u, (size_t)N * sizeof *u);
+        double *t = ms->u_prev2;
+        ms->u_prev2 = ms->u_prev, ms->u_prev = ms->u, ms->u = t;
         memcpy(ms->u, u, (size_t)N * sizeof *u);
+        ms->P_prev2 = ms->P_prev;
         ms->P_prev = ms->P;
         ms->P = P;
-        ms->have_prev = 1;
+        ms->have_prev = ms->have_prev < 2 ? ms->have_prev + 1 : 2;
         S->dudP[0] = (ms->u[0] - ms->u_prev[0]) / (P - ms->P_prev);
         S->dudP[1] = (ms->u[1] - ms->u_prev[1]) / (P - ms->P_prev);
         if (!isfinite(S->dudP[0]) || !isfinite(S->dudP[1])) S->dudP[0] = S->dudP[1] = 0.0;
-        S->u[0] = u[0], S->u[1] = u[1];
-        S->P = P;
-        S->have_solution = 1;
+        hold_solution(S, P, u);
     } else if (S->shot_err[0]) {
         size_t len = strlen(S->errmsg);
         snprintf(S->errmsg + len, ERRMSG_LEN - len, "; last failed segment: %s", S->shot_err);
@@ -449,14 +476,14 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
         cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
         kprev = k;
     }
-    int n = S->set.nodes > 0 ? S->set.nodes : (int)ceil(cum[m - 1] / BUDGET);
-    n = n < MIN_SEGMENTS ? MIN_SEGMENTS : n > MAX_SEGMENTS ? MAX_SEGMENTS : n;
+    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(cum[m - 1]);
     int N = nunknowns(n);
     double *nodes = malloc((size_t)(n + 1) * sizeof *nodes);
     double *u = malloc((size_t)N * sizeof *u), *up = calloc((size_t)N, sizeof *up);
-    newton *nw = nodes && u && up ? newton_alloc(N, MU, ML, S->errmsg) : NULL;
+    double *up2 = calloc((size_t)N, sizeof *up2);
+    newton *nw = nodes && u && up && up2 ? newton_alloc(N, MU, ML, S->errmsg) : NULL;
     if (!nw) {
-        free(cum), free(sg), free(nodes), free(u), free(up);
+        free(cum), free(sg), free(nodes), free(u), free(up), free(up2);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     /* nodes from Q (k = 0) down to C (k = n) */
@@ -481,7 +508,9 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
     S->ms.s = nodes;
     S->ms.u = u;
     S->ms.u_prev = up;
+    S->ms.u_prev2 = up2;
     S->ms.P = P;
+    S->ms.F_end = NAN;
     S->ms.nw = nw;
     S->ms_active = 1;
     S->P = P;
@@ -491,7 +520,7 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
 
 void ms_free(multishoot *ms)
 {
-    free(ms->s), free(ms->u), free(ms->u_prev);
+    free(ms->s), free(ms->u), free(ms->u_prev), free(ms->u_prev2);
     newton_free(ms->nw);
     memset(ms, 0, sizeof *ms);
 }

@@ -23,9 +23,12 @@
 /* Load from which a cold start is retried when the target itself fails:
    single shooting is best conditioned at moderate loads. */
 #define ANCHOR_LOAD 1.0
-/* Continuation: smallest relative step in P and largest growth per step. */
+/* Continuation: smallest and largest step in log P, most steps, and most
+   Newton iterations of one step (a step that needs more is better halved). */
 #define MIN_STEP 1e-4
+#define MAX_LOG_STEP 1.0
 #define MAX_STEPS 60
+#define STEP_ITERATIONS 10
 /* Sensitivity of single shooting (see sensitivity) above which multiple
    shooting takes over (solver.method = auto), and below which single
    shooting takes back. */
@@ -33,6 +36,10 @@
 /* Largest residual of the end conditions accepted in a result. */
 #define RESULT_RESIDUAL 1e-5
 #define COND_SINGLE 2e4
+/* Growth int kappa ds of the multiple-shooting layout (ms_growth) above
+   which the hand-back is not even tried: on parabolic_hole a growth of 39
+   goes with a sensitivity of 2e4, 50 with 1e5. */
+#define HANDBACK_GROWTH 50.0
 /* Cold start: bracket of lambda_theta0 and the ring residual at which the
    bisection hands over to Newton. */
 #define COLD_LT_MIN 0.5
@@ -91,12 +98,15 @@ static int shot(canopy_solver *S, double P, double lt0, double p0, double *f, do
     return CANOPY_SUCCESS;
 }
 
-/* Residual tolerance of the shooting equations. Below about 1e-11 the
-   residuals are round-off amplified by the conditioning of shooting
-   (formulation.md section 3), so no Newton iteration could reach less. */
+/* Residual tolerance of the shooting equations: a tenth of the integration
+   tolerance, below which the residuals are integration noise (a tighter
+   tolerance costs one more Newton iteration per load and changes nothing
+   beyond rtol). Below about 1e-11 the residuals are round-off amplified by
+   the conditioning of shooting (formulation.md section 3), so no Newton
+   iteration could reach less. */
 double newton_ftol(const canopy_solver *S)
 {
-    return fmax(1e-2 * S->set.rtol, 1e-11);
+    return fmax(1e-1 * S->set.rtol, 1e-11);
 }
 
 /* Relative change of the unknowns below which Newton has converged. */
@@ -200,15 +210,25 @@ static double sensitivity(const double *J, double p)
     return fmax(fmax(fabs(J[0]), fabs(J[1])), p * fmax(fabs(J[2]), fabs(J[3])));
 }
 
+/* The conditioning and the tangent du/dP = -J^-1 dF/dP of single shooting
+   at a root with pressure p0. */
+static void set_tangent(canopy_solver *S, const double *J, const double *dP, double p0)
+{
+    double det = J[0] * J[3] - J[2] * J[1];
+    S->cond = sensitivity(J, p0);
+    S->dudP[0] = det != 0.0 ? -(J[3] * dP[0] - J[2] * dP[1]) / det : 0.0;
+    S->dudP[1] = det != 0.0 ? -(-J[1] * dP[0] + J[0] * dP[1]) / det : 0.0;
+}
+
 /* Newton at load P from guess u; on success stores the solution and its
    tangent in the solver. */
-static int solve_at(canopy_solver *S, double P, double *u)
+static int solve_at(canopy_solver *S, double P, double *u, int max_iters)
 {
     double scale[2] = {1.0, pressure_scale(S, P)}, fnorm;
     int iters = 0;
     S->cur_P = P;
     int st = newton_solve(S->nw2, system_full, S, u, scale, NULL, newton_ftol(S), newton_steptol(S),
-                          S->set.max_iterations, &iters, &fnorm, S->errmsg);
+                          max_iters, &iters, &fnorm, S->errmsg);
     S->newton_iterations += iters;
     if (st != CANOPY_SUCCESS) {
         if (S->shot_err[0])
@@ -225,14 +245,26 @@ static int solve_at(canopy_solver *S, double P, double *u)
         if (st != CANOPY_SUCCESS) return set_error(S->errmsg, st, "%s", S->shot_err);
         J = Jf;
     }
-    S->cond = sensitivity(J, u[1]);
-    double det = J[0] * J[3] - J[2] * J[1];
-    S->dudP[0] = det != 0.0 ? -(J[3] * dP[0] - J[2] * dP[1]) / det : 0.0;
-    S->dudP[1] = det != 0.0 ? -(-J[1] * dP[0] + J[0] * dP[1]) / det : 0.0;
+    set_tangent(S, J, dP, u[1]);
+    hold_solution(S, P, u);
+    return CANOPY_SUCCESS;
+}
+
+void hold_solution(canopy_solver *S, double P, const double *u)
+{
+    if (S->have_solution && P != S->P) {
+        S->P_prev = S->P;
+        S->u_prev[0] = S->u[0], S->u_prev[1] = S->u[1];
+    }
     S->have_solution = 1;
     S->P = P;
     S->u[0] = u[0], S->u[1] = u[1];
-    return CANOPY_SUCCESS;
+}
+
+void drop_solution(canopy_solver *S)
+{
+    S->have_solution = S->ms_active = 0;
+    S->P_prev = 0.0;
 }
 
 /* The pressure that makes the reaction vanish for a meridian that meets the
@@ -322,7 +354,7 @@ static int solve_cold(canopy_solver *S, double P)
     int st = bracket_lt0(S, P, 0.0, &u[0]);
     if (st != CANOPY_SUCCESS) return st;
     u[1] = ring_pressure(S, P, u[0]);
-    return solve_at(S, P, u);
+    return solve_at(S, P, u, S->set.max_iterations);
 }
 
 /* One continuation step to load Pn from the held solution, by multiple
@@ -330,9 +362,17 @@ static int solve_cold(canopy_solver *S, double P)
    predictor. */
 static int step_to(canopy_solver *S, double Pn)
 {
-    if (S->ms_active) return ms_solve_at(S, Pn);
-    double u[2] = {S->u[0] + S->dudP[0] * (Pn - S->P), S->u[1] + S->dudP[1] * (Pn - S->P)};
-    return solve_at(S, Pn, u);
+    int iters = S->set.max_iterations < STEP_ITERATIONS ? S->set.max_iterations : STEP_ITERATIONS;
+    if (S->ms_active) return ms_solve_at(S, Pn, iters);
+    /* the tangent, with the curvature of the parabola through the previous
+       solution when that is no further away than twice the step */
+    double h = Pn - S->P, d = S->P_prev - S->P, u[2];
+    int curved = S->P_prev > 0.0 && fabs(h) <= 2.0 * fabs(d);
+    for (int i = 0; i < 2; i++) {
+        double c = curved ? (S->u_prev[i] - S->u[i] - S->dudP[i] * d) / (d * d) : 0.0;
+        u[i] = S->u[i] + (S->dudP[i] + c * h) * h;
+    }
+    return solve_at(S, Pn, u, iters);
 }
 
 /* With solver.method = auto, multiple shooting takes over where single
@@ -344,11 +384,14 @@ static int choose_method(canopy_solver *S)
     if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
     if (S->set.method == METHOD_MULTIPLE) return S->ms_active ? ms_adapt(S) : ms_start(S);
     if (!S->ms_active) return S->cond > COND_MULTIPLE ? ms_start(S) : CANOPY_SUCCESS;
-    double f[2], J[4];
-    /* hand back only if single shooting reproduces the solution */
-    if (shot(S, S->P, S->u[0], S->u[1], f, J, NULL) == CANOPY_SUCCESS &&
-        sensitivity(J, S->u[1]) < COND_SINGLE &&
-        fmax(fabs(f[0]), fabs(f[1])) < 1e-2 * RESULT_RESIDUAL) {
+    double f[2], J[4], dP[2];
+    /* hand back only if single shooting reproduces the solution (its end
+       residual is accepted in a result) */
+    double worst;
+    if (ms_growth(S, &worst) < HANDBACK_GROWTH &&
+        shot(S, S->P, S->u[0], S->u[1], f, J, dP) == CANOPY_SUCCESS &&
+        sensitivity(J, S->u[1]) < COND_SINGLE && fmax(fabs(f[0]), fabs(f[1])) < RESULT_RESIDUAL) {
+        set_tangent(S, J, dP, S->u[1]);
         S->ms_active = 0;
         return CANOPY_SUCCESS;
     }
@@ -361,7 +404,7 @@ static int choose_method(canopy_solver *S)
    solver.method = single). */
 static int continue_to(canopy_solver *S, double P)
 {
-    double x = log(S->P), xt = log(P), h = xt - x;
+    double x = log(S->P), xt = log(P), h = fmax(fmin(xt - x, MAX_LOG_STEP), -MAX_LOG_STEP);
     int st = choose_method(S);
     for (int n = 0; st == CANOPY_SUCCESS && n < MAX_STEPS && x != xt; n++) {
         double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
@@ -373,7 +416,7 @@ static int continue_to(canopy_solver *S, double P)
         }
         if (s1 == CANOPY_SUCCESS) {
             x = xn;
-            h *= 2.0;
+            h = fmax(fmin(2.0 * h, MAX_LOG_STEP), -MAX_LOG_STEP);
             st = choose_method(S);
         } else {
             h *= 0.25;
@@ -402,7 +445,7 @@ static int reach(canopy_solver *S, double P, int anchor)
     if (S->apex) return apex_cold(S, P);
     int st = anchor ? CANOPY_ENOCONV : solve_cold(S, P);
     if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
-        S->have_solution = S->ms_active = 0;
+        drop_solution(S);
         st = solve_cold(S, ANCHOR_LOAD);
         if (st == CANOPY_SUCCESS) st = continue_to(S, P);
     }
@@ -444,7 +487,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (st == CANOPY_ENOCONV && S->have_solution && !S->ms_active && !S->apex &&
         S->set.method != METHOD_SINGLE) {
         st = ms_start(S);
-        if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P);
+        if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P, S->set.max_iterations);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         if (st != CANOPY_SUCCESS) {
             st = reach(S, P, 1);
@@ -454,7 +497,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
-        S->have_solution = S->ms_active = 0;
+        drop_solution(S);
         return set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
     }
     meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
@@ -465,7 +508,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 
 void canopy_solver_reset(canopy_solver *S)
 {
-    S->have_solution = S->ms_active = 0;
+    drop_solution(S);
     march_free(S);
 }
 

@@ -1,13 +1,18 @@
 /*
  * The few places where SUNDIALS 6.x (Debian 12) and 7.x differ for canopy:
  * context creation and the silencing of SUNDIALS' own error printing (the
- * library must never print).
+ * library must never print); and canopy's own vector kernels (vector.c).
  */
 #ifndef CANOPY_SUNDIALS_COMPAT_H
 #define CANOPY_SUNDIALS_COMPAT_H
 
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
+#include <sundials/sundials_nvector.h>
+
+/* A serial vector of length n whose hot operations are canopy's own
+   compiled loops (vector.c). */
+N_Vector vector_new(sunindextype n, SUNContext ctx);
 
 #if SUNDIALS_VERSION_MAJOR >= 7
 #include <sundials/sundials_errors.h>

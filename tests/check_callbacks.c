@@ -72,6 +72,9 @@ static void assert_same(const canopy_result *a, const canopy_result *b, double t
 START_TEST(user_callbacks_restating_the_built_ins_should_reproduce_them)
 {
     canopy_scene *sc = scene_of(PARABOLIC);
+    /* Newton stops at a tenth of rtol; at the round-off floor of its
+       tolerance (rtol 1e-10) both solves converge to the same digits */
+    set(sc, "solver.rtol", "1e-10");
     canopy_result ref = solve_once(sc, 0.4);
     double coef[3] = {-1.9, 2.9, 2.0}, one = 1.0, law_data[2] = {1.0, 0.5};
     ck_assert_int_eq(canopy_scene_set_shape(sc, parabola, 0.0, 2.0, coef), CANOPY_SUCCESS);
