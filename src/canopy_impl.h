@@ -227,6 +227,9 @@ typedef int (*system_fn)(void *user, const double *u, double *f, double *jac);
 
 typedef struct newton newton;
 
+/* Largest residual (scaled max-norm) accepted from a stalled iteration. */
+#define STALL_FTOL 1e-6
+
 newton *newton_alloc(int n, int mu, int ml, char *err);
 void newton_free(newton *nw);
 

@@ -29,6 +29,10 @@
 #define BUDGET 4.0
 #define MIN_SEGMENTS 4
 #define MAX_SEGMENTS 4000
+/* Longest step in log P over which the prediction extrapolates (longer
+   steps of the continuation start from the held solution itself, from
+   which Newton converges more reliably: measured on parabolic_hole). */
+#define PREDICT_STEP 0.5
 /* Points at which the held solution is sampled to place nodes. */
 #define PLACE_POINTS 2001
 
@@ -250,6 +254,47 @@ static int collect_nodes(void *user, double s, const double *y, int zone)
     return 0;
 }
 
+/* Fills u with the held solution at the nodes (interior node states from
+   solution_sample, which takes points in increasing s and reports them in
+   the order of integration, the order of the nodes). */
+static int sample_layout(canopy_solver *S, const double *nodes, int nseg, double *u)
+{
+    u[0] = S->u[0], u[1] = S->u[1];
+    for (int k = 1; k < nseg; k++)
+        u[block(k) + 3] = S->u[1];
+    if (nseg < 2) return CANOPY_SUCCESS;
+    double *asc = malloc((size_t)(nseg - 1) * sizeof *asc);
+    if (!asc) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    for (int k = 0; k < nseg - 1; k++)
+        asc[k] = S->ms.apex ? nodes[nseg - 1 - k] : nodes[k + 1];
+    node_acc a = {u, nodes, 1, nseg};
+    int st = solution_sample(S, asc, (size_t)(nseg - 1), collect_nodes, &a, NULL);
+    free(asc);
+    return st;
+}
+
+/* Samples the solution held before the current one at the nodes into up,
+   so that the new layout starts with a secant predictor; returns its load,
+   or 0 if there is none (or it cannot be sampled). */
+static double sample_previous(canopy_solver *S, const double *nodes, int nseg, double *up)
+{
+    double P = S->P, u0 = S->u[0], u1 = S->u[1], Pp = 0.0, *held = S->ms.u;
+    if (S->ms_active && S->ms.have_prev) {
+        Pp = S->ms.P_prev;
+        S->ms.u = S->ms.u_prev;
+        S->u[0] = S->ms.u_prev[0], S->u[1] = S->ms.u_prev[1];
+    } else if (!S->ms_active && S->P_prev > 0.0 && !solution_descending(S)) {
+        Pp = S->P_prev;
+        S->u[0] = S->u_prev[0], S->u[1] = S->u_prev[1];
+    }
+    if (Pp > 0.0) {
+        S->P = Pp;
+        if (sample_layout(S, nodes, nseg, up) != CANOPY_SUCCESS) Pp = 0.0;
+    }
+    S->P = P, S->u[0] = u0, S->u[1] = u1, S->ms.u = held;
+    return Pp;
+}
+
 /* Builds the layout for the given nodes and fills u by sampling the held
    solution (single or multiple shooting) at them. */
 static int build(canopy_solver *S, double *nodes, int nseg)
@@ -263,24 +308,9 @@ static int build(canopy_solver *S, double *nodes, int nseg)
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         goto fail;
     }
-    u[0] = S->u[0], u[1] = S->u[1];
-    for (int k = 1; k < nseg; k++)
-        u[block(k) + 3] = S->u[1];
-    if (nseg > 1) {
-        /* solution_sample takes points in increasing s and reports them in
-           the order of integration, which is the order of the nodes */
-        double *asc = malloc((size_t)(nseg - 1) * sizeof *asc);
-        if (!asc) {
-            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-            goto fail;
-        }
-        for (int k = 0; k < nseg - 1; k++)
-            asc[k] = S->ms.apex ? nodes[nseg - 1 - k] : nodes[k + 1];
-        node_acc a = {u, nodes, 1, nseg};
-        st = solution_sample(S, asc, (size_t)(nseg - 1), collect_nodes, &a, NULL);
-        free(asc);
-        if (st != CANOPY_SUCCESS) goto fail;
-    }
+    st = sample_layout(S, nodes, nseg, u);
+    if (st != CANOPY_SUCCESS) goto fail;
+    double P_prev = sample_previous(S, nodes, nseg, up);
     if (S->ms.nw && S->ms.nseg == nseg) {
         nw = S->ms.nw;
         S->ms.nw = NULL;
@@ -297,7 +327,8 @@ static int build(canopy_solver *S, double *nodes, int nseg)
     S->ms.u_prev = up;
     S->ms.u_prev2 = up2;
     S->ms.P = S->P;
-    S->ms.have_prev = 0;
+    S->ms.P_prev = P_prev;
+    S->ms.have_prev = P_prev > 0.0;
     S->ms.F_end = NAN;
     S->ms.nw = nw;
     S->ms_active = 1;
@@ -363,20 +394,38 @@ int ms_solve_at(canopy_solver *S, double P, int max_iters)
         free(u), free(us), free(fs);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
-    /* prediction by the polynomial in P through the last two or three
-       solutions of this layout (three while the step is at most twice
-       their spread) */
-    double x0 = ms->P, x1 = ms->P_prev, x2 = ms->P_prev2, L[3] = {1.0, 0.0, 0.0};
-    if (ms->have_prev >= 2 && fabs(P - x0) <= 2.0 * fabs(x0 - x2)) {
-        L[0] = (P - x1) * (P - x2) / ((x0 - x1) * (x0 - x2));
-        L[1] = (P - x0) * (P - x2) / ((x1 - x0) * (x1 - x2));
-        L[2] = (P - x0) * (P - x1) / ((x2 - x0) * (x2 - x1));
-    } else if (ms->have_prev >= 1) {
-        L[1] = (P - x0) / (x1 - x0);
+    /* prediction by the polynomial in log P through the last two or three
+       solutions of this layout (three while the step is at most twice their
+       spread), of log u where u keeps its sign: exact for the power laws
+       of the small-load limit, and F, p stay positive however long the
+       step */
+    double x = log(P), x0 = log(ms->P), x1 = log(ms->P_prev), x2 = log(ms->P_prev2);
+    double L[3] = {1.0, 0.0, 0.0};
+    int m = ms->have_prev;
+    if (fabs(x - x0) > PREDICT_STEP) m = 0; /* zero order: a consistent guess */
+    if (m >= 2 && fabs(x - x0) <= 2.0 * fabs(x0 - x2)) {
+        L[0] = (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2));
+        L[1] = (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2));
+        L[2] = (x - x0) * (x - x1) / ((x2 - x0) * (x2 - x1));
+    } else if (m >= 1) {
+        m = 1;
+        L[1] = (x - x0) / (x1 - x0);
         L[0] = 1.0 - L[1];
     }
-    for (int i = 0; i < N; i++)
-        u[i] = L[0] * ms->u[i] + L[1] * ms->u_prev[i] + L[2] * ms->u_prev2[i];
+    for (int i = 0; i < N; i++) {
+        const double v[3] = {ms->u[i], ms->u_prev[i], ms->u_prev2[i]};
+        int same_sign = 1;
+        for (int j = 1; j <= m; j++)
+            same_sign = same_sign && v[j] * v[0] > 0.0;
+        if (same_sign) {
+            double lg = 0.0;
+            for (int j = 0; j <= m; j++)
+                lg += L[j] * log(fabs(v[j]));
+            u[i] = copysign(exp(lg), v[0]);
+        } else {
+            u[i] = L[0] * v[0] + L[1] * v[1] + L[2] * v[2];
+        }
+    }
     double ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     us[0] = 1.0, us[1] = ps;
     for (int k = 1; k < n; k++) {
@@ -394,15 +443,17 @@ int ms_solve_at(canopy_solver *S, double P, int max_iters)
                           max_iters, &iters, &fnorm, S->errmsg);
     S->newton_iterations += iters;
     if (st == CANOPY_SUCCESS) {
-        double *t = ms->u_prev2;
-        ms->u_prev2 = ms->u_prev, ms->u_prev = ms->u, ms->u = t;
+        if (P != ms->P) { /* else a solve again at the same load replaces the last */
+            double *t = ms->u_prev2;
+            ms->u_prev2 = ms->u_prev, ms->u_prev = ms->u, ms->u = t;
+            ms->P_prev2 = ms->P_prev;
+            ms->P_prev = ms->P;
+            ms->have_prev = ms->have_prev < 2 ? ms->have_prev + 1 : 2;
+        }
         memcpy(ms->u, u, (size_t)N * sizeof *u);
-        ms->P_prev2 = ms->P_prev;
-        ms->P_prev = ms->P;
         ms->P = P;
-        ms->have_prev = ms->have_prev < 2 ? ms->have_prev + 1 : 2;
-        S->dudP[0] = (ms->u[0] - ms->u_prev[0]) / (P - ms->P_prev);
-        S->dudP[1] = (ms->u[1] - ms->u_prev[1]) / (P - ms->P_prev);
+        S->dudP[0] = ms->have_prev ? (ms->u[0] - ms->u_prev[0]) / (P - ms->P_prev) : 0.0;
+        S->dudP[1] = ms->have_prev ? (ms->u[1] - ms->u_prev[1]) / (P - ms->P_prev) : 0.0;
         if (!isfinite(S->dudP[0]) || !isfinite(S->dudP[1])) S->dudP[0] = S->dudP[1] = 0.0;
         hold_solution(S, P, u);
     } else if (S->shot_err[0]) {

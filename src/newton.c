@@ -17,8 +17,6 @@
 
 #include <math.h>
 
-/* Largest residual (scaled max-norm) accepted from a stalled iteration. */
-#define STALL_FTOL 1e-6
 #include <stdlib.h>
 #include <string.h>
 

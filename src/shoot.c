@@ -15,6 +15,7 @@
  */
 #include "canopy_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,6 +46,9 @@
 #define COLD_LT_MIN 0.5
 #define COLD_FIRST_STEP 0.01
 #define COLD_RESIDUAL 1e-2
+/* Most Newton iterations of a cold start (it converges in 2-7 where it
+   converges at all). */
+#define COLD_ITERATIONS 15
 
 int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0)
 {
@@ -314,7 +318,7 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
    change of the ring residual, then bisection until it is small. The search
    expands slowly because beyond the band of the root trajectories fail in
    ways that break the monotonicity. */
-static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0)
+static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     double lt_max = (1.0 - 1e-9) * S->scene->L / S->r0;
     double lo = 1.0, flo = ring_residual(S, P, p0, lo), hi = lo, fhi = flo, d = COLD_FIRST_STEP;
@@ -338,11 +342,12 @@ static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0)
         double fm = ring_residual(S, P, p0, mid);
         if (fabs(fm) < COLD_RESIDUAL) break;
         if (fm < 0.0)
-            lo = mid;
+            lo = mid, flo = fm;
         else
-            hi = mid;
+            hi = mid, fhi = fm;
     }
     *lt0 = mid;
+    if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
     return CANOPY_SUCCESS;
 }
 
@@ -351,10 +356,20 @@ static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0)
 static int solve_cold(canopy_solver *S, double P)
 {
     double u[2];
-    int st = bracket_lt0(S, P, 0.0, &u[0]);
+    double slope;
+    int st = bracket_lt0(S, P, 0.0, &u[0], &slope);
     if (st != CANOPY_SUCCESS) return st;
+    /* neighbouring doubles of lambda_theta0 change the ring residual by
+       slope * DBL_EPSILON: above the stall tolerance no Newton iteration
+       can converge, and the cold start goes by continuation at once */
+    if (slope * DBL_EPSILON > STALL_FTOL)
+        return set_error(S->errmsg, CANOPY_ENOCONV,
+                         "single shooting cannot resolve the ring condition at P = %g (d "
+                         "residual / d log lambda_theta0 = %.2g)%s%s",
+                         P, slope, S->shot_err[0] ? "; last failed shot: " : "", S->shot_err);
     u[1] = ring_pressure(S, P, u[0]);
-    return solve_at(S, P, u, S->set.max_iterations);
+    int iters = S->set.max_iterations < COLD_ITERATIONS ? S->set.max_iterations : COLD_ITERATIONS;
+    return solve_at(S, P, u, iters);
 }
 
 /* One continuation step to load Pn from the held solution, by multiple
@@ -378,12 +393,13 @@ static int step_to(canopy_solver *S, double Pn)
 /* With solver.method = auto, multiple shooting takes over where single
    shooting is too ill-conditioned to converge reliably, and hands back
    where it is well conditioned again (the check costs one shot). */
-static int choose_method(canopy_solver *S)
+static int choose_method(canopy_solver *S, int hand_back)
 {
     if (S->apex) return ms_adapt(S); /* always multiple shooting from the apex */
     if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
     if (S->set.method == METHOD_MULTIPLE) return S->ms_active ? ms_adapt(S) : ms_start(S);
     if (!S->ms_active) return S->cond > COND_MULTIPLE ? ms_start(S) : CANOPY_SUCCESS;
+    if (!hand_back) return ms_adapt(S);
     double f[2], J[4], dP[2];
     /* hand back only if single shooting reproduces the solution (its end
        residual is accepted in a result) */
@@ -401,11 +417,14 @@ static int choose_method(canopy_solver *S)
 /* Continuation from the held solution to P, stepping in log P: the step
    doubles after a success and shrinks fourfold after a failure. A failed
    single-shooting step is retried at once by multiple shooting (unless
-   solver.method = single). */
+   solver.method = single), which then keeps the rest of the way; so does
+   multiple shooting towards smaller loads, where the conditioning of single
+   shooting only gets worse. */
 static int continue_to(canopy_solver *S, double P)
 {
     double x = log(S->P), xt = log(P), h = fmax(fmin(xt - x, MAX_LOG_STEP), -MAX_LOG_STEP);
-    int st = choose_method(S);
+    int hand_back = xt > x;
+    int st = choose_method(S, hand_back);
     for (int n = 0; st == CANOPY_SUCCESS && n < MAX_STEPS && x != xt; n++) {
         double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
         int s1 = step_to(S, Pn);
@@ -413,11 +432,12 @@ static int continue_to(canopy_solver *S, double P)
             st = ms_start(S);
             if (st != CANOPY_SUCCESS) break;
             s1 = step_to(S, Pn);
+            hand_back = 0;
         }
         if (s1 == CANOPY_SUCCESS) {
             x = xn;
             h = fmax(fmin(2.0 * h, MAX_LOG_STEP), -MAX_LOG_STEP);
-            st = choose_method(S);
+            st = choose_method(S, hand_back);
         } else {
             h *= 0.25;
             if (fabs(h) < MIN_STEP) {
@@ -447,6 +467,10 @@ static int reach(canopy_solver *S, double P, int anchor)
     if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
         drop_solution(S);
         st = solve_cold(S, ANCHOR_LOAD);
+        /* single shooting failed at P: below the anchor it would only fail
+           again on the way down */
+        if (st == CANOPY_SUCCESS && P < ANCHOR_LOAD && S->set.method == METHOD_AUTO)
+            st = ms_start(S);
         if (st == CANOPY_SUCCESS) st = continue_to(S, P);
     }
     return st;
@@ -543,7 +567,7 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
     S->cur_p = p_trial;
     double u, scale = 1.0, fnorm, f[2];
     int iters;
-    int st = bracket_lt0(S, P, p_trial, &u);
+    int st = bracket_lt0(S, P, p_trial, &u, NULL);
     if (st == CANOPY_SUCCESS)
         st = newton_solve(S->nw1, system_reaction, S, &u, &scale, NULL, newton_ftol(S),
                           newton_steptol(S), S->set.max_iterations, &iters, &fnorm, S->errmsg);
