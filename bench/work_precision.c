@@ -177,21 +177,6 @@ static double cvode_time_at(const run_row *cv, int n, double e)
 }
 
 /* Per-load CPU time of a sweep, from the progress callback. */
-typedef struct {
-    double last, worst, worst_P;
-} sweep_clock;
-
-static int sweep_progress(size_t i, size_t n, double P, int status, const canopy_result *res,
-                          void *user)
-{
-    (void)i, (void)n, (void)status, (void)res;
-    sweep_clock *c = user;
-    double t = cpu_now();
-    if (t - c->last > c->worst) c->worst = t - c->last, c->worst_P = P;
-    c->last = t;
-    return 0;
-}
-
 /* Every load's CPU time of a sweep (t[i]: from the previous load, or from the
    start for load 0). */
 typedef struct {
@@ -208,6 +193,194 @@ static int sweep_record(size_t i, size_t n, double P, int status, const canopy_r
     c->t[i] = now - c->last;
     c->last = now;
     return 0;
+}
+
+/* One sweep of n loads with a fresh solver; t (may be NULL) receives each
+   load's CPU time, res and status each load's outcome. Returns the total CPU
+   time, or -1 if the scene cannot be set up. */
+static double timed_sweep(const char *dir, const char *file, const char *const *kv,
+                          const double *loads, int n, canopy_result *res, int *status, double *t)
+{
+    char err[ERRMSG_LEN];
+    canopy_scene *sc = load_scene(dir, file, kv, err, sizeof err);
+    canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
+    double total = -1.0;
+    if (s) {
+        double t0 = cpu_now();
+        sweep_times rec = {t0, t};
+        canopy_sweep(s, loads, (size_t)n, res, status, t ? sweep_record : NULL, &rec);
+        total = cpu_now() - t0;
+    }
+    free_solver(s);
+    canopy_scene_free(sc);
+    return total;
+}
+
+static double median(double *x, int n)
+{
+    qsort(x, (size_t)n, sizeof x[0], cmp_double);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+static int count_failed(const int *status, int n)
+{
+    int bad = 0;
+    for (int i = 0; i < n; i++)
+        bad += status[i] != CANOPY_SUCCESS;
+    return bad;
+}
+
+#define SWEEP_REPEATS 5
+
+/* Uniform sweeps 0.05 ... 2.5 on parabolic_hole: cost against the number of
+   loads (median of SWEEP_REPEATS sweeps), the accuracy of the 100-load sweep
+   against the same sweep at rtol 1e-12 for several rtol, and the march. */
+static void report_sweeps(FILE *md, const char *dir)
+{
+    enum { NMAX = 300 };
+    static double loads[NMAX], t[SWEEP_REPEATS];
+    static canopy_result ref[NMAX], res[NMAX];
+    static int status[NMAX];
+    fprintf(md, "## Load sweeps on parabolic_hole (canopy_sweep)\n\n");
+    fprintf(md,
+            "Uniform loads 0.05 ... 2.5, default settings (rtol 1e-8); CPU time of the whole "
+            "sweep (cold start at P = 0.05 included), median of %d sweeps.\n\n",
+            SWEEP_REPEATS);
+    fprintf(md, "| loads | CPU s | CPU s per load | failed loads |\n|---|---|---|---|\n");
+    const int ns[] = {10, 30, 100, 300};
+    double lx[4], ly[4];
+    int nl = 0;
+    for (int j = 0; j < 4; j++) {
+        int n = ns[j], bad = 0;
+        for (int i = 0; i < n; i++)
+            loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
+        for (int r = 0; r < SWEEP_REPEATS; r++) {
+            t[r] = timed_sweep(dir, "parabolic_hole.ini", NULL, loads, n, NULL, status, NULL);
+            bad = count_failed(status, n);
+        }
+        double tm = median(t, SWEEP_REPEATS);
+        fprintf(md, "| %d | %.3g | %.3g | %d |\n", n, tm, tm / n, bad);
+        if (tm > 0.0) lx[nl] = log((double)n), ly[nl] = log(tm), nl++;
+    }
+    fprintf(md, "\nFitted d log(time) / d log(number of loads): %.2f.\n\n", slope(lx, ly, nl));
+
+    const int n = 100;
+    for (int i = 0; i < n; i++)
+        loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
+    const char *kv_ref[] = {"solver.rtol", "1e-12", "solver.atol", "1e-14", NULL};
+    if (timed_sweep(dir, "parabolic_hole.ini", kv_ref, loads, n, ref, status, NULL) < 0.0 ||
+        count_failed(status, n)) {
+        fprintf(md, "The reference sweep at rtol 1e-12 failed.\n\n");
+        return;
+    }
+    fprintf(md,
+            "Accuracy of the 100-load sweep against the same sweep at rtol 1e-12 (relative "
+            "errors over all loads; CPU s: median of %d sweeps):\n\n",
+            SWEEP_REPEATS);
+    fprintf(md, "| rtol | CPU s | max err p | mean err p | max err lambda_theta0 | failed loads "
+                "|\n|---|---|---|---|---|---|\n");
+    const char *rt[] = {"1e-6", "1e-7", "1e-8", "1e-9", "1e-10"};
+    for (int j = 0; j < 5; j++) {
+        const char *kv[] = {"solver.rtol", rt[j], NULL};
+        for (int r = 0; r < SWEEP_REPEATS; r++)
+            t[r] = timed_sweep(dir, "parabolic_hole.ini", kv, loads, n, res, status, NULL);
+        double emax = 0.0, esum = 0.0, elt = 0.0;
+        int good = 0;
+        for (int i = 0; i < n; i++) {
+            if (status[i] != CANOPY_SUCCESS) continue;
+            double e = rel(res[i].pressure, ref[i].pressure);
+            emax = fmax(emax, e), esum += e, good++;
+            elt = fmax(elt, rel(res[i].lambda_theta0, ref[i].lambda_theta0));
+        }
+        fprintf(md, "| %s%s | %.3g | %.1e | %.1e | %.1e | %d |\n", rt[j],
+                strcmp(rt[j], "1e-8") ? "" : " (default)", median(t, SWEEP_REPEATS), emax,
+                good ? esum / good : NAN, elt, n - good);
+    }
+    const char *kv_march[] = {"solver.method", "march", NULL};
+    double tmarch = timed_sweep(dir, "parabolic_hole.ini", kv_march, loads, n, res, status, NULL);
+    double emax = 0.0;
+    for (int i = 0; i < n; i++)
+        if (status[i] == CANOPY_SUCCESS) emax = fmax(emax, rel(res[i].pressure, ref[i].pressure));
+    fprintf(md,
+            "\nThe same 100-load sweep with the march at the paper's settings: %.3g s, %.3g s "
+            "per load, max err p %.1e, %d failed loads.\n\n",
+            tmarch, tmarch / n, emax, count_failed(status, n));
+}
+
+/* Small loads: cold solves at P = 0.001 and 1, and the per-load cost of warm
+   log sweeps 0.001 ... 5 (60 loads, ascending) at P <= 0.003 against
+   0.5 <= P <= 2, on the hard cases of issue #3. */
+static void report_small_loads(FILE *md, const char *dir)
+{
+    enum { NL = 60, REP = 3 };
+    typedef struct {
+        const char *file, *name, *kv[3];
+    } hard_case;
+    static const hard_case HC[] = {
+        {"parabolic_hole.ini", "parabolic_hole", {NULL}},
+        {"parabolic_hole.ini", "parabolic_hole, N_cr = -0.01", {"material.N_cr", "-0.01", NULL}},
+        {"parabolic_hole.ini", "parabolic_hole, N_cr = -0.05", {"material.N_cr", "-0.05", NULL}},
+        {"elliptic_hole.ini", "elliptic_hole", {NULL}},
+    };
+    char err[ERRMSG_LEN];
+    double loads[NL], t[REP][NL], tmed[NL];
+    int status[NL];
+    for (int i = 0; i < NL; i++)
+        loads[i] = 0.001 * pow(5.0 / 0.001, (double)i / (NL - 1));
+    fprintf(md, "## Small loads (default settings)\n\n");
+    fprintf(md,
+            "Cold solves at P = 0.001 and P = 1 (median of repeated cold solves), and warm log "
+            "sweeps 0.001 ... 5 with %d loads ascending (`canopy sweep SCENE --loads "
+            "0.001:5:%d --log`; one load step is a factor %.3f in P): the CPU time of each load "
+            "step is the median over %d sweeps; the table gives the median step at P <= 0.003 "
+            "and at 0.5 <= P <= 2 and their ratio (issue #3: at most 10).\n\n",
+            NL, NL, pow(5.0 / 0.001, 1.0 / (NL - 1)), REP);
+    fprintf(md, "| scene | cold P = 0.001 s | cold P = 1 s | ratio | sweep s | failed loads | "
+                "step at P <= 0.003 s | step at 0.5 <= P <= 2 s | ratio |\n");
+    fprintf(md, "|---|---|---|---|---|---|---|---|---|\n");
+    double first[NL];
+    for (size_t c = 0; c < sizeof HC / sizeof HC[0]; c++) {
+        run_row cr[2];
+        double Pc[2] = {0.001, 1.0};
+        int okc = 1;
+        for (int j = 0; j < 2; j++) {
+            canopy_scene *sc = load_scene(dir, HC[c].file, HC[c].kv, err, sizeof err);
+            okc = okc && sc && timed_solve(sc, Pc[j], &cr[j], err, sizeof err) == 0;
+            canopy_scene_free(sc);
+        }
+        double total[REP];
+        int bad = 0;
+        for (int r = 0; r < REP; r++) {
+            total[r] = timed_sweep(dir, HC[c].file, HC[c].kv, loads, NL, NULL, status, t[r]);
+            bad = count_failed(status, NL);
+        }
+        for (int i = 0; i < NL; i++) {
+            double v[REP];
+            for (int r = 0; r < REP; r++)
+                v[r] = t[r][i];
+            tmed[i] = median(v, REP);
+        }
+        if (c == 0) memcpy(first, tmed, sizeof first);
+        double lo[NL], hi[NL];
+        int nlo = 0, nhi = 0;
+        for (int i = 1; i < NL; i++) {
+            if (loads[i] <= 0.003) lo[nlo++] = tmed[i];
+            if (loads[i] >= 0.5 && loads[i] <= 2.0) hi[nhi++] = tmed[i];
+        }
+        double mlo = median(lo, nlo), mhi = median(hi, nhi);
+        if (okc)
+            fprintf(md, "| %s | %.3g | %.3g | %.0f |", HC[c].name, cr[0].seconds, cr[1].seconds,
+                    cr[0].seconds / cr[1].seconds);
+        else
+            fprintf(md, "| %s | failed ||||", HC[c].name);
+        fprintf(md, " %.3g | %d | %.3g | %.3g | %.1f |\n", median(total, REP), bad, mlo, mhi,
+                mlo / mhi);
+    }
+    fprintf(md, "\nCPU time of single load steps of the parabolic_hole sweep (the first is the "
+                "cold start at P = 0.001):\n\n| P | CPU s of the step to P |\n|---|---|\n");
+    for (int i = 0; i < NL; i += 6)
+        fprintf(md, "| %.4g | %.3g |\n", loads[i], first[i]);
+    fprintf(md, "\n");
 }
 
 static void fmt_err(char *buf, size_t n, double e)
@@ -467,138 +640,8 @@ int main(int argc, char **argv)
             "%.0f.\n\n",
             speed_min_all);
 
-    /* sweeps on parabolic_hole: cost per load and growth with the number of loads */
-    fprintf(md, "## Load sweeps on parabolic_hole (canopy_sweep, default rtol 1e-8)\n\n");
-    fprintf(md, "| loads (uniform 0.05 ... 2.5) | CPU s | CPU s per load | slowest load: P, "
-                "CPU s | CPU s per load without the slowest | failed loads |\n");
-    fprintf(md, "|---|---|---|---|---|---|\n");
-    const int ns[] = {10, 30, 100, 300};
-    double lx[4], ly[4], lz[4];
-    int nl = 0;
-    for (int j = 0; j < 4; j++) {
-        int n = ns[j];
-        double *loads = malloc((size_t)n * sizeof *loads);
-        int *status = malloc((size_t)n * sizeof *status);
-        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
-        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
-        if (!loads || !status || !s) {
-            fprintf(md, "| %d | failed |||\n", n);
-        } else {
-            for (int i = 0; i < n; i++)
-                loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
-            double t0 = cpu_now();
-            sweep_clock clk = {t0, 0.0, 0.0};
-            canopy_sweep(s, loads, (size_t)n, NULL, status, sweep_progress, &clk);
-            double t = cpu_now() - t0;
-            int bad = 0;
-            for (int i = 0; i < n; i++)
-                bad += status[i] != CANOPY_SUCCESS;
-            fprintf(md, "| %d | %.3g | %.3g | %.3g, %.3g | %.3g | %d |\n", n, t, t / n, clk.worst_P,
-                    clk.worst, (t - clk.worst) / (n - 1), bad);
-            lx[nl] = log((double)n), ly[nl] = log(t), lz[nl] = log(t - clk.worst), nl++;
-        }
-        free_solver(s);
-        canopy_scene_free(sc);
-        free(loads), free(status);
-    }
-    fprintf(md,
-            "\nFitted d log(time) / d log(number of loads): %.2f; without the slowest load: "
-            "%.2f.\n\n",
-            slope(lx, ly, nl), slope(lx, lz, nl));
-    {
-        const int n = 100;
-        double loads[100];
-        int status[100];
-        const char *kv[] = {"solver.method", "march", NULL};
-        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", kv, err, sizeof err);
-        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
-        if (s) {
-            for (int i = 0; i < n; i++)
-                loads[i] = 0.05 + (2.5 - 0.05) * i / (n - 1);
-            double t0 = cpu_now();
-            canopy_sweep(s, loads, (size_t)n, NULL, status, NULL, NULL);
-            double t = cpu_now() - t0;
-            int bad = 0;
-            for (int i = 0; i < n; i++)
-                bad += status[i] != CANOPY_SUCCESS;
-            fprintf(md,
-                    "The same 100-load sweep with the march at the paper's settings: %.3g s, "
-                    "%.3g s per load, %d failed loads.\n\n",
-                    t, t / n, bad);
-        }
-        free_solver(s);
-        canopy_scene_free(sc);
-    }
-    /* small loads: cold solves at P = 0.001 and 1, and the per-load cost of a warm
-       log sweep 0.001 ... 5 (60 loads, ascending) at P ~ 0.001 against P ~ 1 */
-    fprintf(md, "## Small loads (parabolic_hole, default rtol 1e-8)\n\n");
-    {
-        const double Pc[2] = {0.001, 1.0};
-        run_row cr[2];
-        int okc[2];
-        memset(cr, 0, sizeof cr);
-        for (int j = 0; j < 2; j++) {
-            canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
-            okc[j] = sc && timed_solve(sc, Pc[j], &cr[j], err, sizeof err) == 0;
-            canopy_scene_free(sc);
-        }
-        if (okc[0] && okc[1])
-            fprintf(md,
-                    "Cold solves: P = 0.001 takes %.3g s (%ld shots), P = 1 takes %.3g s (%ld "
-                    "shots): ratio %.0f.\n\n",
-                    cr[0].seconds, cr[0].r.shots, cr[1].seconds, cr[1].r.shots,
-                    cr[0].seconds / cr[1].seconds);
-        else
-            fprintf(md, "Cold solves at P = 0.001 and 1: failed (%s).\n\n", err);
-        enum { NL = 60 };
-        double loads[NL], t[NL];
-        int status[NL];
-        for (int i = 0; i < NL; i++)
-            loads[i] = 0.001 * pow(5.0 / 0.001, (double)i / (NL - 1)), t[i] = NAN;
-        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
-        canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
-        if (s) {
-            double t0 = cpu_now();
-            sweep_times rec = {t0, t};
-            canopy_sweep(s, loads, NL, NULL, status, sweep_record, &rec);
-            double total = cpu_now() - t0;
-            int bad = 0;
-            for (int i = 0; i < NL; i++)
-                bad += status[i] != CANOPY_SUCCESS;
-            /* per-step cost: median over the warm loads in [0.001, 0.003] and in
-               [0.5, 2] */
-            double lo[NL], hi[NL];
-            int nlo = 0, nhi = 0;
-            for (int i = 1; i < NL; i++) {
-                if (loads[i] <= 0.003) lo[nlo++] = t[i];
-                if (loads[i] >= 0.5 && loads[i] <= 2.0) hi[nhi++] = t[i];
-            }
-            qsort(lo, (size_t)nlo, sizeof lo[0], cmp_double);
-            qsort(hi, (size_t)nhi, sizeof hi[0], cmp_double);
-            double mlo = nlo ? lo[nlo / 2] : NAN, mhi = nhi ? hi[nhi / 2] : NAN;
-            fprintf(md,
-                    "Warm log sweep 0.001 ... 5, 60 loads ascending (`canopy sweep "
-                    "examples/scenes/parabolic_hole.ini --loads 0.001:5:60 --log`; one load step "
-                    "is a factor %.3f in P): %.3g s in all, %d failed loads; the first load (the "
-                    "cold start at P = 0.001) %.3g s. Median cost of one load step: %.3g s for "
-                    "the %d steps with P <= 0.003, %.3g s for the %d steps with 0.5 <= P <= 2, "
-                    "ratio %.1f (target <= 10).\n\n",
-                    pow(5.0 / 0.001, 1.0 / (NL - 1)), total, bad, t[0], mlo, nlo, mhi, nhi,
-                    mlo / mhi);
-            int iw = 1;
-            for (int i = 2; i < NL; i++)
-                if (t[i] > t[iw]) iw = i;
-            fprintf(md, "Slowest warm step: to P = %.4g, %.3g s.\n\n", loads[iw], t[iw]);
-            fprintf(md, "| P | CPU s of the step to P |\n|---|---|\n");
-            for (int i = 0; i < NL; i += 6)
-                fprintf(md, "| %.4g | %.3g |\n", loads[i], t[i]);
-            fprintf(md, "\n");
-        } else {
-            fprintf(md, "Warm log sweep: failed (%s).\n\n", err);
-        }
-        free_solver(s);
-        canopy_scene_free(sc);
-    }
+    report_sweeps(md, dir);
+    report_small_loads(md, dir);
     fprintf(md,
             "## Notes\n\n"
             "* The march is first order in M (an explicit one-step scheme in phibar, rbar and I); "
@@ -614,8 +657,18 @@ int main(int argc, char **argv)
             "p = P / (pi r0^2) already meets them; the isotropy defect at Q is reported in "
             "residual_norm (about 1.5 at the paper's settings). So its errors in p do not "
             "shrink with M, and the apex rows are left out of the smallest speed ratio above.\n"
-            "* The first load of a CVODE sweep after the cold start can be slow: see the slowest "
-            "load column (continuation in P at HEAD).\n\n");
+            "* Debian 12 builds SUNDIALS 6.4 without optimisation: its nvector_serial kernels "
+            "run at -O0 (`objdump -d` of libsundials_cvode.so shows every loop variable on the "
+            "stack). With states of 4 or 16 components CVODE's cost is its vector operations, so "
+            "canopy gives CVODE serial vectors whose hot operations are its own loops "
+            "(src/vector.c), compiled with the project's flags: at HEAD~2 this halved the "
+            "instruction count of a warm solve (callgrind: 2.36e9 -> 1.25e9 instructions for 60 "
+            "warm solves at 1 <= P <= 2). CVODE's integrator core stays at -O0 and is most of "
+            "what remains (see the profile).\n"
+            "* A single-shooting solve is accurate to about rtol times its conditioning: at the "
+            "default rtol the error in p reaches 1e-7 near P = 0.22 and 1.9 (sensitivity "
+            "4e3 and 2e3); multiple shooting, with its short segments, stays near 1e-8. The "
+            "sweep table above gives the price of tightening rtol.\n\n");
     if (out) fclose(md);
     if (dat) fclose(dat);
     return 0;

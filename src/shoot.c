@@ -336,15 +336,26 @@ static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0, doubl
             hi = lo, fhi = flo, lo = x, flo = fx;
         d *= 2.0;
     }
-    double mid = lo;
+    /* Illinois steps while both ends are genuine trajectories (a failed one
+       counts as -1, see ring_residual), else bisection */
+    double mid = lo, wlo = 1.0, whi = 1.0;
+    int side = 0;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
-        mid = 0.5 * (lo + hi);
+        mid = flo > -1.0 ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
+                         : 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
         double fm = ring_residual(S, P, p0, mid);
         if (fabs(fm) < COLD_RESIDUAL) break;
-        if (fm < 0.0)
-            lo = mid, flo = fm;
-        else
-            hi = mid, fhi = fm;
+        /* the end that stays twice in a row gets half the weight */
+        if (fm < 0.0) {
+            lo = mid, flo = fm, wlo = 1.0;
+            if (side < 0) whi *= 0.5;
+            side = -1;
+        } else {
+            hi = mid, fhi = fm, whi = 1.0;
+            if (side > 0) wlo *= 0.5;
+            side = 1;
+        }
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
