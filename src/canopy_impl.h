@@ -250,6 +250,10 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
    root just found, as a rule), else NULL. */
 const double *newton_last_jacobian(const newton *nw, const double *u);
 
+/* Solves J x = b with the Jacobian of the last evaluation, if that was made
+   at u; returns 0, or -1 if there is no such Jacobian or it is singular. */
+int newton_tangent(newton *nw, const double *u, const double *b, double *x);
+
 /* ---- multiple shooting (multiple.c) ------------------------------------------- */
 
 /* Nodes s[0] = 0 < ... < s[nseg] = S. Unknowns u: lambda_theta0, p, then
@@ -257,10 +261,14 @@ const double *newton_last_jacobian(const newton *nw, const double *u);
 typedef struct {
     int nseg;
     int apex; /* from the apex down: s[0] = s_Q > ... > s[nseg] = 0, block 0 (lambda_a, p) */
-    double *s, *u, *u_prev, *u_prev2; /* the solution and the two before it */
+    double *s, *store;            /* the nodes; the block the arrays below live in */
+    double *u, *u_prev, *u_prev2; /* the solution and the two before it */
     double P, P_prev, P_prev2;
     int have_prev; /* how many of those two exist */
     double F_end;  /* F at the end of the last segment, last evaluation */
+    double *dfdP;  /* d residuals / d P at the last evaluation with a Jacobian */
+    double *dudP;  /* tangent of the current solution, if have_tangent */
+    int have_tangent;
     newton *nw;
 } multishoot;
 

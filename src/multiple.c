@@ -69,7 +69,7 @@ static int segment_start(const canopy_solver *S, const double *u, int k, double 
 static int system_ms(void *user, const double *u, double *f, double *jac)
 {
     canopy_solver *S = user;
-    const multishoot *ms = &S->ms;
+    multishoot *ms = &S->ms;
     const int n = ms->nseg, N = nunknowns(n);
     const double P = S->cur_P, rE = S->geo.rE;
     double y0[NY], d0[2][3], y[NYS], p;
@@ -96,6 +96,10 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
                 de[i][0] = row[0], de[i][1] = row[1], de[i][2] = row[2], de[i][3] = psi[i];
             }
         }
+        /* d e / d P: only the skirt state depends on P, through F0 (6) */
+        double dPe[3] = {0.0, 0.0, 0.0};
+        for (int i = 0; k == 0 && !ms->apex && i < 3; i++)
+            dPe[i] = Phi[3 * i + 2] * y0[Y_F] / P;
         int pcol = k == 0 ? 1 : c0 + 3; /* column of this segment's p */
         if (k < n - 1) {
             int r = 4 * k, nb = block(k + 1);
@@ -103,6 +107,8 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
                 f[r + i] = e[i] - u[nb + i];
             f[r + 3] = p - u[nb + 3];
             if (!jac) continue;
+            for (int i = 0; i < 4; i++)
+                ms->dfdP[r + i] = i < 3 ? dPe[i] : 0.0;
             for (int i = 0; i < 3; i++)
                 for (int j = 0; j < nc; j++)
                     BAND_AT(jac, MU, ML, r + i, c0 + j) = de[i][j];
@@ -113,7 +119,7 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
         }
         /* the end conditions: at C for the apex (cord_residuals), else at
            the ring as in single shooting */
-        S->ms.F_end = y[Y_F];
+        ms->F_end = y[Y_F];
         int r = 4 * (n - 1);
         double J[2 * 4];
         const double *cols = &de[0][0];
@@ -123,6 +129,7 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
                 dcol[j][i] = cols[4 * i + j];
         if (ms->apex) {
             cord_residuals(S, P, y, &dcol[0][0], nc, f + r, jac ? J : NULL);
+            if (jac) ms->dfdP[r] = 0.0, ms->dfdP[r + 1] = -(f[r + 1] + 1.0) / P;
         } else {
             double kk = 2.0 * M_PI / P, sn = sin(e[1]), cs = cos(e[1]);
             f[r] = e[0] / rE - 1.0;
@@ -130,6 +137,10 @@ static int system_ms(void *user, const double *u, double *f, double *jac)
             for (int j = 0; j < nc; j++) {
                 J[2 * j] = dcol[j][0] / rE;
                 J[2 * j + 1] = kk * (dcol[j][2] * sn + e[2] * cs * dcol[j][1]);
+            }
+            if (jac) {
+                ms->dfdP[r] = dPe[0] / rE;
+                ms->dfdP[r + 1] = kk * (dPe[2] * sn + e[2] * cs * dPe[1]) - f[r + 1] / P;
             }
         }
         if (!jac) continue;
@@ -295,47 +306,59 @@ static double sample_previous(canopy_solver *S, const double *nodes, int nseg, d
     return Pp;
 }
 
+/* A layout of nseg segments on the given nodes (taken over, also on
+   failure): its arrays in one zeroed block, and the Newton instance of the
+   held layout when it has the same size, else a new one. */
+static int layout_new(canopy_solver *S, multishoot *t, double *nodes, int nseg)
+{
+    int N = nunknowns(nseg);
+    memset(t, 0, sizeof *t);
+    t->apex = S->ms.apex;
+    t->nseg = nseg;
+    t->s = nodes;
+    t->F_end = NAN;
+    t->store = calloc(5 * (size_t)N, sizeof(double));
+    if (!t->store) {
+        free(nodes);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    t->u = t->store, t->u_prev = t->u + N, t->u_prev2 = t->u_prev + N;
+    t->dfdP = t->u_prev2 + N, t->dudP = t->dfdP + N;
+    if (S->ms.nw && S->ms.nseg == nseg) {
+        t->nw = S->ms.nw;
+        S->ms.nw = NULL;
+    } else if (!(t->nw = newton_alloc(N, MU, ML, S->errmsg))) {
+        ms_free(t);
+        return CANOPY_ESUNDIALS;
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* Makes t the solver's layout. */
+static void layout_install(canopy_solver *S, multishoot *t)
+{
+    ms_free(&S->ms);
+    S->ms = *t;
+    S->ms_active = 1;
+}
+
 /* Builds the layout for the given nodes and fills u by sampling the held
    solution (single or multiple shooting) at them. */
 static int build(canopy_solver *S, double *nodes, int nseg)
 {
-    int N = nunknowns(nseg);
-    double *u = malloc((size_t)N * sizeof *u), *up = calloc((size_t)N, sizeof *up);
-    double *up2 = calloc((size_t)N, sizeof *up2);
-    newton *nw = NULL;
-    int st = CANOPY_SUCCESS;
-    if (!u || !up || !up2) {
-        st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-        goto fail;
+    multishoot t;
+    int st = layout_new(S, &t, nodes, nseg);
+    if (st != CANOPY_SUCCESS) return st;
+    st = sample_layout(S, nodes, nseg, t.u);
+    if (st != CANOPY_SUCCESS) {
+        ms_free(&t);
+        return st;
     }
-    st = sample_layout(S, nodes, nseg, u);
-    if (st != CANOPY_SUCCESS) goto fail;
-    double P_prev = sample_previous(S, nodes, nseg, up);
-    if (S->ms.nw && S->ms.nseg == nseg) {
-        nw = S->ms.nw;
-        S->ms.nw = NULL;
-    } else if (!(nw = newton_alloc(N, MU, ML, S->errmsg))) {
-        st = CANOPY_ESUNDIALS;
-        goto fail;
-    }
-    int apex = S->ms.apex;
-    ms_free(&S->ms);
-    S->ms.apex = apex;
-    S->ms.nseg = nseg;
-    S->ms.s = nodes;
-    S->ms.u = u;
-    S->ms.u_prev = up;
-    S->ms.u_prev2 = up2;
-    S->ms.P = S->P;
-    S->ms.P_prev = P_prev;
-    S->ms.have_prev = P_prev > 0.0;
-    S->ms.F_end = NAN;
-    S->ms.nw = nw;
-    S->ms_active = 1;
+    t.P_prev = sample_previous(S, nodes, nseg, t.u_prev);
+    t.have_prev = t.P_prev > 0.0;
+    t.P = S->P;
+    layout_install(S, &t);
     return CANOPY_SUCCESS;
-fail:
-    free(u), free(up), free(up2), free(nodes);
-    return st;
 }
 
 int ms_start(canopy_solver *S)
@@ -384,32 +407,43 @@ int ms_adapt(canopy_solver *S)
 
 /* ---- solving ------------------------------------------------------------------- */
 
-int ms_solve_at(canopy_solver *S, double P, int max_iters)
+/* The starting guess at load P. Over steps longer than PREDICT_STEP in log
+   P, the held solution itself: a consistent trajectory, from which Newton
+   converges most reliably. Else an extrapolation in x = log P of log |u|
+   where u keeps its sign (exact for the power laws of the small-load limit,
+   and F, p stay positive), of u elsewhere: by the Taylor polynomial with the
+   exact tangent and the curvature from the previous solution, or without a
+   tangent (just after a re-placement of the nodes) by the polynomial
+   through the last two or three solutions. */
+static void predict(const multishoot *ms, double P, double *u)
 {
-    multishoot *ms = &S->ms;
-    int n = ms->nseg, N = nunknowns(n), iters = 0;
-    double *u = malloc((size_t)N * sizeof *u), *us = malloc((size_t)N * sizeof *us);
-    double *fs = malloc((size_t)N * sizeof *fs), fnorm;
-    if (!u || !us || !fs) {
-        free(u), free(us), free(fs);
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    const int N = nunknowns(ms->nseg);
+    double x = log(P), x0 = log(ms->P), x1 = log(ms->P_prev), x2 = log(ms->P_prev2), h = x - x0;
+    int m = fabs(h) > PREDICT_STEP ? 0 : ms->have_prev;
+    if (fabs(h) <= PREDICT_STEP && ms->have_tangent) {
+        double d = x1 - x0;
+        int curved = m >= 1 && fabs(h) <= 2.0 * fabs(d);
+        for (int i = 0; i < N; i++) {
+            double v = ms->u[i], vp = ms->u_prev[i], dv = ms->dudP[i] * ms->P; /* du/dx */
+            if (v != 0.0 && (!curved || vp * v > 0.0)) {
+                double w = log(fabs(v)), dw = dv / v;
+                double c = curved ? (log(fabs(vp)) - w - dw * d) / (d * d) : 0.0;
+                u[i] = copysign(exp(w + (dw + c * h) * h), v);
+            } else {
+                double c = curved ? (vp - v - dv * d) / (d * d) : 0.0;
+                u[i] = v + (dv + c * h) * h;
+            }
+        }
+        return;
     }
-    /* prediction by the polynomial in log P through the last two or three
-       solutions of this layout (three while the step is at most twice their
-       spread), of log u where u keeps its sign: exact for the power laws
-       of the small-load limit, and F, p stay positive however long the
-       step */
-    double x = log(P), x0 = log(ms->P), x1 = log(ms->P_prev), x2 = log(ms->P_prev2);
     double L[3] = {1.0, 0.0, 0.0};
-    int m = ms->have_prev;
-    if (fabs(x - x0) > PREDICT_STEP) m = 0; /* zero order: a consistent guess */
-    if (m >= 2 && fabs(x - x0) <= 2.0 * fabs(x0 - x2)) {
+    if (m >= 2 && fabs(h) <= 2.0 * fabs(x0 - x2)) {
         L[0] = (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2));
         L[1] = (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2));
         L[2] = (x - x0) * (x - x1) / ((x2 - x0) * (x2 - x1));
     } else if (m >= 1) {
         m = 1;
-        L[1] = (x - x0) / (x1 - x0);
+        L[1] = h / (x1 - x0);
         L[0] = 1.0 - L[1];
     }
     for (int i = 0; i < N; i++) {
@@ -426,6 +460,19 @@ int ms_solve_at(canopy_solver *S, double P, int max_iters)
             u[i] = L[0] * v[0] + L[1] * v[1] + L[2] * v[2];
         }
     }
+}
+
+int ms_solve_at(canopy_solver *S, double P, int max_iters)
+{
+    multishoot *ms = &S->ms;
+    int n = ms->nseg, N = nunknowns(n), iters = 0;
+    double *u = malloc((size_t)N * sizeof *u), *us = malloc((size_t)N * sizeof *us);
+    double *fs = malloc((size_t)N * sizeof *fs), fnorm;
+    if (!u || !us || !fs) {
+        free(u), free(us), free(fs);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    predict(ms, P, u);
     double ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     us[0] = 1.0, us[1] = ps;
     for (int k = 1; k < n; k++) {
@@ -452,8 +499,14 @@ int ms_solve_at(canopy_solver *S, double P, int max_iters)
         }
         memcpy(ms->u, u, (size_t)N * sizeof *u);
         ms->P = P;
-        S->dudP[0] = ms->have_prev ? (ms->u[0] - ms->u_prev[0]) / (P - ms->P_prev) : 0.0;
-        S->dudP[1] = ms->have_prev ? (ms->u[1] - ms->u_prev[1]) / (P - ms->P_prev) : 0.0;
+        /* the tangent du/dP = -J^-1 dF/dP at the root (fs is free now) */
+        for (int i = 0; i < N; i++)
+            fs[i] = -ms->dfdP[i];
+        ms->have_tangent = newton_tangent(ms->nw, u, fs, ms->dudP) == 0;
+        for (int i = 0; i < 2; i++)
+            S->dudP[i] = ms->have_tangent ? ms->dudP[i]
+                         : ms->have_prev  ? (ms->u[i] - ms->u_prev[i]) / (P - ms->P_prev)
+                                          : 0.0;
         if (!isfinite(S->dudP[0]) || !isfinite(S->dudP[1])) S->dudP[0] = S->dudP[1] = 0.0;
         hold_solution(S, P, u);
     } else if (S->shot_err[0]) {
@@ -528,15 +581,15 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
         kprev = k;
     }
     int n = S->set.nodes > 0 ? S->set.nodes : segments_for(cum[m - 1]);
-    int N = nunknowns(n);
     double *nodes = malloc((size_t)(n + 1) * sizeof *nodes);
-    double *u = malloc((size_t)N * sizeof *u), *up = calloc((size_t)N, sizeof *up);
-    double *up2 = calloc((size_t)N, sizeof *up2);
-    newton *nw = nodes && u && up && up2 ? newton_alloc(N, MU, ML, S->errmsg) : NULL;
-    if (!nw) {
-        free(cum), free(sg), free(nodes), free(u), free(up), free(up2);
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    multishoot t;
+    int st =
+        nodes ? layout_new(S, &t, nodes, n) : set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    if (st != CANOPY_SUCCESS) {
+        free(cum), free(sg);
+        return st;
     }
+    double *u = t.u;
     /* nodes from Q (k = 0) down to C (k = n) */
     size_t i = 0;
     double total = cum[m - 1];
@@ -553,17 +606,9 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
         b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F], b[3] = p;
     }
     free(cum), free(sg);
-    ms_free(&S->ms);
-    S->ms.apex = 1;
-    S->ms.nseg = n;
-    S->ms.s = nodes;
-    S->ms.u = u;
-    S->ms.u_prev = up;
-    S->ms.u_prev2 = up2;
-    S->ms.P = P;
-    S->ms.F_end = NAN;
-    S->ms.nw = nw;
-    S->ms_active = 1;
+    t.apex = 1;
+    t.P = P;
+    layout_install(S, &t);
     S->P = P;
     S->u[0] = la, S->u[1] = p;
     return CANOPY_SUCCESS;
@@ -571,7 +616,7 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
 
 void ms_free(multishoot *ms)
 {
-    free(ms->s), free(ms->u), free(ms->u_prev), free(ms->u_prev2);
+    free(ms->s), free(ms->store);
     newton_free(ms->nw);
     memset(ms, 0, sizeof *ms);
 }

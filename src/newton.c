@@ -27,6 +27,7 @@ struct newton {
     N_Vector u, uscale, fscale;
     SUNMatrix J;
     SUNLinearSolver LS;
+    N_Vector b, x; /* for newton_tangent */
     /* the system being solved */
     system_fn fn;
     void *user;
@@ -51,16 +52,25 @@ static int kin_func(N_Vector uv, N_Vector fv, void *data)
     return 0;
 }
 
+static void load_jacobian(const newton *nw, SUNMatrix J);
+
 static int kin_jac(N_Vector uv, N_Vector fv, SUNMatrix J, void *data, N_Vector t1, N_Vector t2)
 {
     (void)t1, (void)t2;
     newton *nw = data;
     const double *u = N_VGetArrayPointer(uv);
-    int n = nw->n;
-    if (!nw->cache_valid || memcmp(u, nw->cache_u, (size_t)n * sizeof(double)) != 0) {
+    if (!nw->cache_valid || memcmp(u, nw->cache_u, (size_t)nw->n * sizeof(double)) != 0) {
         int st = nw->fn(nw->user, u, N_VGetArrayPointer(fv), nw->jac);
         if (st != 0) return st == CANOPY_EINTEGRATE ? 1 : -1;
     }
+    load_jacobian(nw, J);
+    return 0;
+}
+
+/* Copies the Jacobian of the last evaluation into J. */
+static void load_jacobian(const newton *nw, SUNMatrix J)
+{
+    int n = nw->n;
     if (nw->mu < 0) {
         for (int j = 0; j < n; j++)
             for (int i = 0; i < n; i++)
@@ -73,7 +83,6 @@ static int kin_jac(N_Vector uv, N_Vector fv, SUNMatrix J, void *data, N_Vector t
                 if (i >= 0 && i < n)
                     SM_ELEMENT_B(J, i, j) = nw->jac[(size_t)j * w + (i - j + nw->mu)];
     }
-    return 0;
 }
 
 newton *newton_alloc(int n, int mu, int ml, char *err)
@@ -92,7 +101,9 @@ newton *newton_alloc(int n, int mu, int ml, char *err)
     nw->u = N_VNew_Serial(n, nw->ctx);
     nw->uscale = N_VNew_Serial(n, nw->ctx);
     nw->fscale = N_VNew_Serial(n, nw->ctx);
-    if (!nw->u || !nw->uscale || !nw->fscale) goto fail;
+    nw->b = N_VNew_Serial(n, nw->ctx);
+    nw->x = N_VNew_Serial(n, nw->ctx);
+    if (!nw->u || !nw->uscale || !nw->fscale || !nw->b || !nw->x) goto fail;
     N_VConst(1.0, nw->u);
     N_VConst(1.0, nw->fscale);
     nw->kin = KINCreate(nw->ctx);
@@ -128,6 +139,8 @@ void newton_free(newton *nw)
     if (nw->u) N_VDestroy(nw->u);
     if (nw->uscale) N_VDestroy(nw->uscale);
     if (nw->fscale) N_VDestroy(nw->fscale);
+    if (nw->b) N_VDestroy(nw->b);
+    if (nw->x) N_VDestroy(nw->x);
     if (nw->ctx) SUNContext_Free(&nw->ctx);
     free(nw->jac), free(nw->cache_u);
     free(nw);
@@ -205,4 +218,15 @@ const double *newton_last_jacobian(const newton *nw, const double *u)
     if (!nw->cache_valid || memcmp(u, nw->cache_u, (size_t)nw->n * sizeof(double)) != 0)
         return NULL;
     return nw->jac;
+}
+
+int newton_tangent(newton *nw, const double *u, const double *b, double *x)
+{
+    if (!newton_last_jacobian(nw, u)) return -1;
+    load_jacobian(nw, nw->J);
+    memcpy(N_VGetArrayPointer(nw->b), b, (size_t)nw->n * sizeof(double));
+    if (SUNLinSolSetup(nw->LS, nw->J) != 0 || SUNLinSolSolve(nw->LS, nw->J, nw->x, nw->b, 0.0) != 0)
+        return -1;
+    memcpy(x, N_VGetArrayPointer(nw->x), (size_t)nw->n * sizeof(double));
+    return 0;
 }
