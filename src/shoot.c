@@ -473,7 +473,15 @@ static double cpu_now(void)
 static int reach(canopy_solver *S, double P, int anchor)
 {
     if (S->have_solution && !anchor) return continue_to(S, P);
-    if (S->apex) return apex_cold(S, P);
+    if (S->apex) {
+        int st = anchor ? CANOPY_ENOCONV : apex_cold(S, P);
+        if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
+            drop_solution(S);
+            st = apex_cold(S, ANCHOR_LOAD);
+            if (st == CANOPY_SUCCESS) st = continue_to(S, P);
+        }
+        return st;
+    }
     int st = anchor ? CANOPY_ENOCONV : solve_cold(S, P);
     if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
         drop_solution(S);
