@@ -41,31 +41,52 @@ static canopy_result solve_apex(double P, const char *key, const char *value, co
 /* Identity 4 without a hole: with uniform pressure, axial equilibrium of the
    cap above any circle gives 2 pi F sin(phb) = pi p rb^2 at every point, and
    at C (F sin(phb) = P / 2 pi) p = P / (pi rb0^2). */
+static void check_cap_equilibrium(canopy_solver *s, double P)
+{
+    canopy_result r;
+    ck_assert_msg(canopy_solve(s, P, &r) == 0, "%s", canopy_solver_errmsg(s));
+    canopy_profile *pr = canopy_solver_profile(s, 600);
+    ck_assert_ptr_nonnull(pr);
+    double worst = 0.0;
+    for (size_t i = 0; i < pr->count; i++) {
+        double F = pr->r[i] * pr->Ns[i];
+        double lhs = 2.0 * sin(pr->phibar[i]) * F, rhs = r.pressure * pr->rbar[i] * pr->rbar[i];
+        worst = fmax(worst, fabs(lhs - rhs) / (P / M_PI));
+    }
+    ck_assert_msg(worst < 1e-6, "identity violated by %.3g at P = %g", worst, P);
+    ck_assert_close(r.pressure, P / (M_PI * pr->rbar[0] * pr->rbar[0]), 1e-7, 0);
+    /* the apex itself: r = rbar = 0, flat */
+    size_t e = pr->count - 1;
+    ck_assert_double_eq(pr->r[e], 0.0);
+    ck_assert_double_eq(pr->rbar[e], 0.0);
+    ck_assert_double_eq(pr->phibar[e], 0.0);
+    canopy_profile_free(pr);
+}
+
 START_TEST(the_cap_above_every_circle_should_be_in_axial_equilibrium)
 {
     canopy_scene *sc = apex_scene("3");
     canopy_solver *s = canopy_solver_alloc(sc);
     ck_assert_ptr_nonnull(s);
     const double loads[] = {0.1, 0.3, 0.4};
-    for (int k = 0; k < 3; k++) {
-        canopy_result r;
-        ck_assert_msg(canopy_solve(s, loads[k], &r) == 0, "%s", canopy_solver_errmsg(s));
-        canopy_profile *pr = canopy_solver_profile(s, 600);
-        ck_assert_ptr_nonnull(pr);
-        double worst = 0.0;
-        for (size_t i = 0; i < pr->count; i++) {
-            double F = pr->r[i] * pr->Ns[i];
-            double lhs = 2.0 * sin(pr->phibar[i]) * F, rhs = r.pressure * pr->rbar[i] * pr->rbar[i];
-            worst = fmax(worst, fabs(lhs - rhs) / (loads[k] / M_PI));
-        }
-        ck_assert_msg(worst < 1e-6, "identity violated by %.3g at P = %g", worst, loads[k]);
-        ck_assert_close(r.pressure, loads[k] / (M_PI * pr->rbar[0] * pr->rbar[0]), 1e-7, 0);
-        /* the apex itself: r = rbar = 0, flat */
-        size_t e = pr->count - 1;
-        ck_assert_double_eq(pr->r[e], 0.0);
-        ck_assert_double_eq(pr->rbar[e], 0.0);
-        ck_assert_double_eq(pr->phibar[e], 0.0);
-        canopy_profile_free(pr);
+    for (int k = 0; k < 3; k++)
+        check_cap_equilibrium(s, loads[k]);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* Small loads, each from a cold start (which fails at P = 0.001 itself and
+   goes by continuation from the anchor load). */
+START_TEST(cold_apex_solves_at_small_loads_should_balance_every_cap)
+{
+    canopy_scene *sc = apex_scene("3");
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_ptr_nonnull(s);
+    const double loads[] = {0.001, 0.01};
+    for (int k = 0; k < 2; k++) {
+        canopy_solver_reset(s);
+        check_cap_equilibrium(s, loads[k]);
     }
     canopy_solver_free(s);
     canopy_scene_free(sc);
@@ -205,6 +226,7 @@ int main(void)
     TCase *tc = tcase_create("apex");
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, the_cap_above_every_circle_should_be_in_axial_equilibrium);
+    tcase_add_test(tc, cold_apex_solves_at_small_loads_should_balance_every_cap);
     tcase_add_test(tc, the_apex_should_be_isotropic_and_obey_the_laplace_law);
     tcase_add_test(tc, the_apex_cap_error_should_vanish_as_eps_phi_tends_to_zero);
     tcase_add_test(tc, a_shrinking_hole_should_tend_to_the_apex_solution);
