@@ -250,8 +250,9 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
    root just found, as a rule), else NULL. */
 const double *newton_last_jacobian(const newton *nw, const double *u);
 
-/* Solves J x = b with the Jacobian of the last evaluation, if that was made
-   at u; returns 0, or -1 if there is no such Jacobian or it is singular. */
+/* Solves J x = b with the Jacobian at u of the system last solved: that of
+   the last evaluation if it was made at u (as a rule), else of a new one.
+   Returns 0, or -1 if the evaluation fails or J is singular. */
 int newton_tangent(newton *nw, const double *u, const double *b, double *x);
 
 /* ---- multiple shooting (multiple.c) ------------------------------------------- */

@@ -222,7 +222,12 @@ const double *newton_last_jacobian(const newton *nw, const double *u)
 
 int newton_tangent(newton *nw, const double *u, const double *b, double *x)
 {
-    if (!newton_last_jacobian(nw, u)) return -1;
+    if (!newton_last_jacobian(nw, u)) {
+        /* the solve ended on a stalled line search: evaluate at u */
+        if (nw->fn(nw->user, u, N_VGetArrayPointer(nw->x), nw->jac) != 0) return -1;
+        memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+        nw->cache_valid = 1;
+    }
     load_jacobian(nw, nw->J);
     memcpy(N_VGetArrayPointer(nw->b), b, (size_t)nw->n * sizeof(double));
     if (SUNLinSolSetup(nw->LS, nw->J) != 0 || SUNLinSolSolve(nw->LS, nw->J, nw->x, nw->b, 0.0) != 0)

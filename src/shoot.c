@@ -483,6 +483,12 @@ static int reach(canopy_solver *S, double P, int anchor)
         return st;
     }
     int st = anchor ? CANOPY_ENOCONV : solve_cold(S, P);
+    if (st == CANOPY_SUCCESS && S->set.method == METHOD_MULTIPLE) {
+        /* the cold start was single shooting: solve by the method asked for */
+        st = ms_start(S);
+        if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P, S->set.max_iterations);
+        return st;
+    }
     if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
         drop_solution(S);
         st = solve_cold(S, ANCHOR_LOAD);

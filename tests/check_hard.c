@@ -7,6 +7,7 @@
  * critical loads themselves (canopy_critical, canopy_wrinkle_margin).
  */
 #include "canopy.h"
+#include "canopy_impl.h" /* the tangent the solver holds */
 #include "check_util.h"
 
 #include <check.h>
@@ -220,6 +221,30 @@ START_TEST(doubling_the_nodes_should_not_change_the_solution)
 }
 END_TEST
 
+/* The exact tangent of multiple shooting, du/dP = -J^-1 dF/dP at the root
+   (it drives the predictor of the continuation), against central
+   differences of solutions at P (1 +- 1e-4); at rtol 1e-11 the differences
+   are accurate to about 1e-7. */
+START_TEST(the_multiple_shooting_tangent_should_match_central_differences)
+{
+    const double loads[] = {0.01, 0.3};
+    for (size_t k = 0; k < sizeof loads / sizeof loads[0]; k++) {
+        double P = loads[k], h = 1e-4 * P;
+        canopy_result r[3];
+        double t[2] = {0.0, 0.0};
+        for (int j = 0; j < 3; j++) {
+            canopy_solver *s =
+                make_solver(PARABOLIC, "solver.method", "multiple", "solver.rtol", "1e-11");
+            solve(s, P + (j - 1) * h, &r[j]);
+            if (j == 1) t[0] = s->dudP[0], t[1] = s->dudP[1];
+            canopy_solver_free(s);
+        }
+        ck_assert_close(t[0], (r[2].lambda_theta0 - r[0].lambda_theta0) / (2.0 * h), 1e-5, 0);
+        ck_assert_close(t[1], (r[2].pressure - r[0].pressure) / (2.0 * h), 1e-5, 0);
+    }
+}
+END_TEST
+
 /* ---- critical loads ------------------------------------------------------------------ */
 
 /* The single critical load of a scene in [from, to]. */
@@ -428,6 +453,7 @@ static Suite *hard_suite(void)
     tcase_set_timeout(me, 120);
     tcase_add_test(me, single_and_multiple_shooting_should_agree);
     tcase_add_test(me, doubling_the_nodes_should_not_change_the_solution);
+    tcase_add_test(me, the_multiple_shooting_tangent_should_match_central_differences);
     tcase_add_test(me, a_vanishing_critical_stress_should_tend_to_the_ideal_solution);
     suite_add_tcase(s, me);
     TCase *cr = tcase_create("critical");
