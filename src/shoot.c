@@ -452,14 +452,20 @@ static int continue_to(canopy_solver *S, double P)
         } else {
             h *= 0.25;
             if (fabs(h) < MIN_STEP) {
-                st = s1;
-                break;
+                char msg[ERRMSG_LEN];
+                snprintf(msg, sizeof msg, "%s", S->errmsg);
+                return set_error(S->errmsg, s1,
+                                 "continuation to P = %g stalled at P = %.6g (%s shooting, "
+                                 "last step %.2g in log P): %s",
+                                 P, exp(x), S->ms_active ? "multiple" : "single", 4.0 * h, msg);
             }
         }
     }
     if (st != CANOPY_SUCCESS) return st;
     if (x == xt) return CANOPY_SUCCESS;
-    return set_error(S->errmsg, CANOPY_ENOCONV, "continuation did not reach P = %g", P);
+    return set_error(S->errmsg, CANOPY_ENOCONV,
+                     "continuation did not reach P = %g in %d steps (last load reached %.6g)", P,
+                     MAX_STEPS, exp(x));
 }
 
 static double cpu_now(void)
