@@ -377,8 +377,16 @@ int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn
    with solver.method = march and fills res completely. */
 int march_solve(canopy_solver *S, double P, canopy_result *res);
 
+/* Uniform output points of the pass that fills a result: its maxima and the
+   minimum of the wrinkle margin are refined by parabolas (profile.c). */
+#define RESULT_POINTS 501
+
 /* Fills the meridian-derived fields of res from the converged solution. */
 int solution_results(canopy_solver *S, canopy_result *res);
+
+/* The minimum of the parabola through three points (s distinct, in either
+   order), when it lies between the outer two; else the middle value. */
+void parabola_min(const double *s, const double *g, double *gmin, double *smin);
 
 /* ---- marching scheme (march.c) ---------------------------------------------------- */
 /* Added with issue #6. march_solve is declared above. */

@@ -9,10 +9,11 @@
  * is evaluated with the actual (non-physical, wrinkled) hoop stretch, which
  * keeps it continuous there.
  *
- * The minimum of the result (over the 2001 output points of a solve) carries
- * an error of order h^2 g'' and misses zones narrower than the spacing h, so
- * each evaluation resamples the held solution densely around that minimum
- * and refines it by a parabola through the three smallest samples.
+ * The minimum of the result (over the RESULT_POINTS output points of a
+ * solve, refined by a parabola) carries an error of order h^3 g''' and can
+ * miss zones narrower than the spacing h, so each evaluation resamples the
+ * held solution densely within two spacings of that minimum and refines it
+ * by a parabola through the three smallest samples.
  *
  * Driver: a geometric scan of the range by incremental loading; a sign
  * change of the indicator between two scan loads is located by a safeguarded
@@ -32,8 +33,8 @@
 /* Iterations allowed to one root (Illinois or bisection). */
 #define ROOT_MAX_ITERS 200
 /* Dense resampling around the minimum of the result: half-width in units of
-   S and number of points. The result's grid has spacing S / 2000. */
-#define WINDOW_HALF 1e-3
+   S (two spacings of the result's grid) and number of points. */
+#define WINDOW_HALF (2.0 / (RESULT_POINTS - 1))
 #define WINDOW_POINTS 401
 /* Zone count changes searched for between two neighbouring loads. */
 #define MAX_COUNT_CHANGES 16
@@ -61,21 +62,6 @@ static int window_sample(void *user, double s, const double *y, int zone)
         a->n++;
     }
     return 0;
-}
-
-/* Minimum of the parabola through three points, when it lies between the
-   outer two; else the smallest of the three values. */
-static void parabola_min(const double *s, const double *g, double *gmin, double *smin)
-{
-    double d1 = (g[1] - g[0]) / (s[1] - s[0]), d2 = (g[2] - g[1]) / (s[2] - s[1]);
-    double c = (d2 - d1) / (s[2] - s[0]); /* half the second derivative */
-    *gmin = g[1], *smin = s[1];
-    if (!(c > 0.0)) return;
-    /* Newton form g = g0 + d1 (x - s0) + c (x - s0)(x - s1) */
-    double sv = 0.5 * (s[0] + s[1]) - d1 / (2.0 * c);
-    if (!(sv > fmin(s[0], s[2]) && sv < fmax(s[0], s[2]))) return;
-    double gv = g[0] + d1 * (sv - s[0]) + c * (sv - s[0]) * (sv - s[1]);
-    if (gv < *gmin) *gmin = gv, *smin = sv;
 }
 
 /* The minimum of the margin over the held solution, refined around s0 (the

@@ -10,9 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Uniform output points used for the maxima of a result. */
-#define RESULT_POINTS 2001
-
 int solution_descending(const canopy_solver *S)
 {
     return S->apex || (S->set.direction == SHOOT_RING && !S->ms_active);
@@ -73,12 +70,72 @@ static double *sample_points(const canopy_solver *S, size_t n)
     return s;
 }
 
+void parabola_min(const double *s, const double *g, double *gmin, double *smin)
+{
+    double d1 = (g[1] - g[0]) / (s[1] - s[0]), d2 = (g[2] - g[1]) / (s[2] - s[1]);
+    double c = (d2 - d1) / (s[2] - s[0]); /* half the second derivative */
+    *gmin = g[1], *smin = s[1];
+    if (!(c > 0.0)) return;
+    /* Newton form g = g0 + d1 (x - s0) + c (x - s0)(x - s1) */
+    double sv = 0.5 * (s[0] + s[1]) - d1 / (2.0 * c);
+    if (!(sv > fmin(s[0], s[2]) && sv < fmax(s[0], s[2]))) return;
+    double gv = g[0] + d1 * (sv - s[0]) + c * (sv - s[0]) * (sv - s[1]);
+    if (gv < *gmin) *gmin = gv, *smin = sv;
+}
+
+/* The quantities whose maxima a result reports (the margin negated: its
+   minimum). */
+enum { Q_NS, Q_NT, Q_LS, Q_LT, Q_NEG_MARGIN, NQ };
+
+typedef struct {
+    double s, v[NQ];
+    int zone;
+} sample_row;
+
 typedef struct {
     canopy_solver *S;
     canopy_result *res;
     int zone, started, overflow, bad;
     double zbE;
+    sample_row prev[2]; /* the last two samples */
+    int nprev;
+    double best[NQ], s_best[NQ];
 } result_acc;
+
+/* The stretches count in taut zones only. */
+static int counts(int q, int zone)
+{
+    return (q != Q_LS && q != Q_LT) || zone == ZONE_TAUT;
+}
+
+static void consider(result_acc *a, int q, double v, double s)
+{
+    if (v > a->best[q]) a->best[q] = v, a->s_best[q] = s;
+}
+
+/* Every sample is a candidate for each maximum, and so is the vertex of the
+   parabola through each sample that is a local maximum and its neighbours
+   (when all three lie in one zone): the error of the maxima falls from
+   O(h^2) to O(h^3) in the spacing h of the samples. Zone interfaces and
+   both ends are samples themselves. */
+static void track_maxima(result_acc *a, const sample_row *cur)
+{
+    for (int q = 0; q < NQ; q++)
+        if (counts(q, cur->zone)) consider(a, q, cur->v[q], cur->s);
+    const sample_row *l = &a->prev[0], *m = &a->prev[1];
+    if (a->nprev == 2 && l->zone == m->zone && m->zone == cur->zone && l->s != m->s &&
+        m->s != cur->s)
+        for (int q = 0; q < NQ; q++) {
+            if (!counts(q, cur->zone) || m->v[q] < l->v[q] || m->v[q] < cur->v[q]) continue;
+            const double ss[3] = {l->s, m->s, cur->s}, g[3] = {-l->v[q], -m->v[q], -cur->v[q]};
+            double gv, sv;
+            parabola_min(ss, g, &gv, &sv);
+            consider(a, q, -gv, sv);
+        }
+    a->prev[0] = a->prev[1];
+    a->prev[1] = *cur;
+    if (a->nprev < 2) a->nprev++;
+}
 
 static int result_sample(void *user, double s, const double *y, int zone)
 {
@@ -103,16 +160,8 @@ static int result_sample(void *user, double s, const double *y, int zone)
         a->zone = zone;
     }
     if (zone == ZONE_WRINKLED) r->zones[r->nzones - 1][1] = s;
-    r->max_Ns = fmax(r->max_Ns, pv.Ns);
-    r->max_Ntheta = fmax(r->max_Ntheta, pv.Nt);
-    if (zone == ZONE_TAUT) {
-        r->max_lambda_s = fmax(r->max_lambda_s, pv.ls);
-        r->max_lambda_theta = fmax(r->max_lambda_theta, pv.lt);
-    }
-    if (pv.margin < r->min_wrinkle_margin) {
-        r->min_wrinkle_margin = pv.margin;
-        r->s_min_margin = s;
-    }
+    const sample_row row = {s, {pv.Ns, pv.Nt, pv.ls, pv.lt, -pv.margin}, zone};
+    track_maxima(a, &row);
     a->zbE = y[Y_ZB];
     return 0;
 }
@@ -121,12 +170,18 @@ int solution_results(canopy_solver *S, canopy_result *res)
 {
     double *s = sample_points(S, RESULT_POINTS), yend[NY];
     if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    result_acc a = {S, res, 0, 0, 0, 0, 0.0};
-    res->max_Ns = res->max_Ntheta = res->max_lambda_s = res->max_lambda_theta = -INFINITY;
-    res->min_wrinkle_margin = INFINITY;
+    result_acc a = {.S = S, .res = res};
+    for (int q = 0; q < NQ; q++)
+        a.best[q] = -INFINITY;
     int st = solution_sample(S, s, RESULT_POINTS, result_sample, &a, yend);
     free(s);
     if (st != CANOPY_SUCCESS) return st;
+    res->max_Ns = a.best[Q_NS];
+    res->max_Ntheta = a.best[Q_NT];
+    res->max_lambda_s = a.best[Q_LS];
+    res->max_lambda_theta = a.best[Q_LT];
+    res->min_wrinkle_margin = -a.best[Q_NEG_MARGIN];
+    res->s_min_margin = a.s_best[Q_NEG_MARGIN];
     if (a.overflow)
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
                          CANOPY_MAX_ZONES);

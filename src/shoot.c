@@ -11,7 +11,9 @@
  *
  * Continuation in P: a solve starts from the solver's previous solution with
  * the tangent predictor u + (du/dP) dP (du/dP = -J^-1 dF/dP, also from the
- * sensitivities); failed steps are halved, easy ones doubled, in log P.
+ * sensitivities) plus the curvature of the parabola through the solution
+ * before; steps in log P are at most MAX_LOG_STEP, quartered after a failure
+ * and doubled after a success.
  */
 #include "canopy_impl.h"
 
@@ -315,9 +317,10 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
 }
 
 /* A starting lambda_theta0 for Newton: an expanding search from 1 for a sign
-   change of the ring residual, then bisection until it is small. The search
-   expands slowly because beyond the band of the root trajectories fail in
-   ways that break the monotonicity. */
+   change of the ring residual, then Illinois or bisection steps until it is
+   small. The search expands slowly because beyond the band of the root
+   trajectories fail in ways that break the monotonicity. *slope (may be
+   NULL) receives d residual / d log lambda_theta0 across the final bracket. */
 static int bracket_lt0(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     double lt_max = (1.0 - 1e-9) * S->scene->L / S->r0;
@@ -402,8 +405,9 @@ static int step_to(canopy_solver *S, double Pn)
 }
 
 /* With solver.method = auto, multiple shooting takes over where single
-   shooting is too ill-conditioned to converge reliably, and hands back
-   where it is well conditioned again (the check costs one shot). */
+   shooting is too ill-conditioned to converge reliably, and (if hand_back)
+   hands back where it is well conditioned again: the check costs one shot,
+   tried only when the growth of the layout is small. */
 static int choose_method(canopy_solver *S, int hand_back)
 {
     if (S->apex) return ms_adapt(S); /* always multiple shooting from the apex */
