@@ -172,6 +172,38 @@ END_TEST
 /* Two independent routes: shooting from the skirt up and from the ring down
    (unknowns F_E, p) solve different discretised problems; they agree to the
    tolerance. */
+/* The maxima of a result (501 output points, refined by parabolas) against
+   the maxima over a profile of 400001 points of the same solution, whose
+   grid error is below 1e-10: at P = 0.3 the maximum of N_s lies inside the
+   meridian (s = 3.6), at P = 2.5 the maxima of the stretches do. */
+START_TEST(result_maxima_should_match_those_of_a_dense_profile)
+{
+    const double loads[] = {0.3, 2.5};
+    for (int k = 0; k < 2; k++) {
+        canopy_scene *sc = scene_of(PARABOLIC);
+        set(sc, "solver.rtol", "1e-11");
+        canopy_solver *s = solver_of(sc);
+        canopy_result r;
+        solve(s, loads[k], &r);
+        canopy_profile *pr = canopy_solver_profile(s, 400001);
+        ck_assert_ptr_nonnull(pr);
+        double m[4] = {-1.0, -1.0, -1.0, -1.0};
+        for (size_t i = 0; i < pr->count; i++) {
+            m[0] = fmax(m[0], pr->Ns[i]), m[1] = fmax(m[1], pr->Ntheta[i]);
+            if (pr->wrinkled[i]) continue;
+            m[2] = fmax(m[2], pr->lambda_s[i]), m[3] = fmax(m[3], pr->lambda_theta[i]);
+        }
+        ck_assert_close(r.max_Ns, m[0], 1e-8, 0);
+        ck_assert_close(r.max_Ntheta, m[1], 1e-8, 0);
+        ck_assert_close(r.max_lambda_s, m[2], 1e-10, 0);
+        ck_assert_close(r.max_lambda_theta, m[3], 1e-10, 0);
+        canopy_profile_free(pr);
+        canopy_solver_free(s);
+        canopy_scene_free(sc);
+    }
+}
+END_TEST
+
 START_TEST(skirt_up_and_ring_down_shooting_should_agree)
 {
     const double loads[] = {0.2, 0.4, 1.2, 2.5};
@@ -336,6 +368,7 @@ static Suite *solver_suite(void)
     tcase_set_timeout(num, 120);
     tcase_add_test(num, pressure_and_skirt_stretch_should_converge_as_rtol_tightens);
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
+    tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
     suite_add_tcase(s, num);
     TCase *ph = tcase_create("wrinkling");
