@@ -282,6 +282,9 @@ int ms_solve_at(canopy_solver *S, double P, int max_iters);
 /* Places the nodes anew from the held solution when the growth of the
    solutions between nodes calls for it. */
 int ms_adapt(canopy_solver *S);
+/* Places the nodes anew when the layout has more than 1.5 times the
+   segments the budget asks for (after a long continuation). */
+int ms_refit(canopy_solver *S);
 /* The growth int kappa ds of the held layout by the trapezoidal rule on the
    node values of F (no integration): the total, and in *worst the largest
    over one segment. */
@@ -319,9 +322,10 @@ struct canopy_solver {
     solver_settings set;
     meridian *mer;
     newton *nw2, *nw1;
-    double r0;    /* skirt radius */
-    double fmean; /* area-weighted mean of the pressure shape */
-    double cond;  /* sensitivity of the last single-shooting root (shoot.c) */
+    double r0;             /* skirt radius */
+    double fmean;          /* area-weighted mean of the pressure shape */
+    double cond;           /* sensitivity of the last single-shooting root (shoot.c) */
+    int long_continuation; /* continue_to is on a long way: more segments */
     int ms_active;
     int apex; /* a canopy without a hole */
     multishoot ms;

@@ -23,10 +23,18 @@
 #define MU 5
 #define ML 5
 /* Growth exponent int kappa ds allowed per segment, and the limits of the
-   automatic node count. A budget of 4 (growth e^4 per segment) halves the
-   segments of a budget of 2 at the same accuracy of the identities
-   (check_hard); 6 breaks the apex tests. */
-#define BUDGET 4.0
+   automatic node count. Growth e^8 (about 3000) per segment is the
+   conditioning single shooting has at P = 1. Every segment restarts the
+   Adams method at order 1, so fewer segments cost less: on parabolic_hole a
+   warm step near P = 0.002 takes 7000 CVODE steps with a budget of 8 against
+   12400 with 4 and 23300 with 2, at the same 2 Newton iterations, and the
+   error in p of a log sweep 0.001 ... 5 stays below 8e-8 (3e-8 with 4);
+   with 10, Newton needs more iterations. */
+#define BUDGET 8.0
+/* The budget of a long continuation (a cold start far from the anchor load),
+   whose steps of a factor e in P converge more reliably on more segments:
+   the cold solve at P = 0.001 takes 0.14 s with 4, 0.36 s with 8. */
+#define BUDGET_LONG 4.0
 #define MIN_SEGMENTS 4
 #define MAX_SEGMENTS 4000
 /* Longest step in log P over which the prediction extrapolates (longer
@@ -177,10 +185,15 @@ static double stiffness(const material *m)
     return m->law.modulus;
 }
 
-/* The automatic segment count for a total growth int kappa ds. */
-static int segments_for(double total)
+static double budget(const canopy_solver *S)
 {
-    int n = (int)ceil(total / BUDGET);
+    return S->long_continuation ? BUDGET_LONG : BUDGET;
+}
+
+/* The automatic segment count for a total growth int kappa ds. */
+static int segments_for(const canopy_solver *S, double total)
+{
+    int n = (int)ceil(total / budget(S));
     return n < MIN_SEGMENTS ? MIN_SEGMENTS : n > MAX_SEGMENTS ? MAX_SEGMENTS : n;
 }
 
@@ -218,7 +231,7 @@ static int place_nodes(canopy_solver *S, double **nodes, int *nseg)
         cum[i] = cum[i - 1] + 0.5 * (k0 + k1) * (a.s[i] - a.s[i - 1]);
     }
     double total = cum[a.n - 1];
-    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(total);
+    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(S, total);
     double *s = malloc((size_t)(n + 1) * sizeof *s);
     if (!s) {
         st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
@@ -391,6 +404,16 @@ double ms_growth(const canopy_solver *S, double *worst)
     return *worst = INFINITY; /* no start state: the layout must go */
 }
 
+int ms_refit(canopy_solver *S)
+{
+    double worst, total = ms_growth(S, &worst);
+    if (S->set.nodes > 0 || 3 * segments_for(S, total) >= 2 * S->ms.nseg) return CANOPY_SUCCESS;
+    double *nodes;
+    int nseg;
+    int st = place_nodes(S, &nodes, &nseg);
+    return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+}
+
 int ms_adapt(canopy_solver *S)
 {
     /* solver.nodes fixes the layout; else keep it (and the secant
@@ -398,7 +421,7 @@ int ms_adapt(canopy_solver *S)
        count would not halve */
     if (S->set.nodes > 0) return CANOPY_SUCCESS;
     double worst, total = ms_growth(S, &worst);
-    if (worst <= 1.5 * BUDGET && 2 * segments_for(total) >= S->ms.nseg) return CANOPY_SUCCESS;
+    if (worst <= 1.5 * budget(S) && 2 * segments_for(S, total) >= S->ms.nseg) return CANOPY_SUCCESS;
     double *nodes;
     int nseg;
     int st = place_nodes(S, &nodes, &nseg);
@@ -580,7 +603,7 @@ int ms_apex_init(canopy_solver *S, const canopy_profile *hp, double P, double la
         cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
         kprev = k;
     }
-    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(cum[m - 1]);
+    int n = S->set.nodes > 0 ? S->set.nodes : segments_for(S, cum[m - 1]);
     double *nodes = malloc((size_t)(n + 1) * sizeof *nodes);
     multishoot t;
     int st =

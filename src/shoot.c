@@ -439,6 +439,7 @@ static int continue_to(canopy_solver *S, double P)
 {
     double x = log(S->P), xt = log(P), h = fmax(fmin(xt - x, MAX_LOG_STEP), -MAX_LOG_STEP);
     int hand_back = xt > x;
+    S->long_continuation = fabs(xt - x) > MAX_LOG_STEP;
     int st = choose_method(S, hand_back);
     for (int n = 0; st == CANOPY_SUCCESS && n < MAX_STEPS && x != xt; n++) {
         double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
@@ -466,7 +467,12 @@ static int continue_to(canopy_solver *S, double P)
         }
     }
     if (st != CANOPY_SUCCESS) return st;
-    if (x == xt) return CANOPY_SUCCESS;
+    if (x == xt) {
+        /* the denser layout of a long way is more than the next loads need */
+        if (!S->long_continuation || !S->ms_active) return CANOPY_SUCCESS;
+        S->long_continuation = 0;
+        return ms_refit(S);
+    }
     return set_error(S->errmsg, CANOPY_ENOCONV,
                      "continuation did not reach P = %g in %d steps (last load reached %.6g)", P,
                      MAX_STEPS, exp(x));
@@ -502,6 +508,7 @@ static int reach(canopy_solver *S, double P, int anchor)
     if (st != CANOPY_SUCCESS && P != ANCHOR_LOAD) {
         drop_solution(S);
         st = solve_cold(S, ANCHOR_LOAD);
+        S->long_continuation = fabs(log(P / ANCHOR_LOAD)) > MAX_LOG_STEP;
         /* single shooting failed at P: below the anchor it would only fail
            again on the way down */
         if (st == CANOPY_SUCCESS && P < ANCHOR_LOAD && S->set.method == METHOD_AUTO)
@@ -537,6 +544,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     double t0 = cpu_now();
     meridian_reset_stats(S->mer);
     S->newton_iterations = 0;
+    S->long_continuation = 0;
     S->errmsg[0] = S->shot_err[0] = 0;
     int st = reach(S, P, 0);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
