@@ -374,13 +374,19 @@ static int build(canopy_solver *S, double *nodes, int nseg)
     return CANOPY_SUCCESS;
 }
 
-int ms_start(canopy_solver *S)
+/* Places nodes from the held solution and builds the layout on them. */
+static int replace_layout(canopy_solver *S)
 {
-    double *nodes;
-    int nseg;
-    S->ms_active = 0;
+    double *nodes = NULL;
+    int nseg = 0;
     int st = place_nodes(S, &nodes, &nseg);
     return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+}
+
+int ms_start(canopy_solver *S)
+{
+    S->ms_active = 0;
+    return replace_layout(S);
 }
 
 double ms_growth(const canopy_solver *S, double *worst)
@@ -408,10 +414,7 @@ int ms_refit(canopy_solver *S)
 {
     double worst, total = ms_growth(S, &worst);
     if (S->set.nodes > 0 || 3 * segments_for(S, total) >= 2 * S->ms.nseg) return CANOPY_SUCCESS;
-    double *nodes;
-    int nseg;
-    int st = place_nodes(S, &nodes, &nseg);
-    return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+    return replace_layout(S);
 }
 
 int ms_adapt(canopy_solver *S)
@@ -422,10 +425,7 @@ int ms_adapt(canopy_solver *S)
     if (S->set.nodes > 0) return CANOPY_SUCCESS;
     double worst, total = ms_growth(S, &worst);
     if (worst <= 1.5 * budget(S) && 2 * segments_for(S, total) >= S->ms.nseg) return CANOPY_SUCCESS;
-    double *nodes;
-    int nseg;
-    int st = place_nodes(S, &nodes, &nseg);
-    return st == CANOPY_SUCCESS ? build(S, nodes, nseg) : st;
+    return replace_layout(S);
 }
 
 /* ---- solving ------------------------------------------------------------------- */
@@ -442,8 +442,12 @@ static void predict(const multishoot *ms, double P, double *u)
 {
     const int N = nunknowns(ms->nseg);
     double x = log(P), x0 = log(ms->P), x1 = log(ms->P_prev), x2 = log(ms->P_prev2), h = x - x0;
-    int m = fabs(h) > PREDICT_STEP ? 0 : ms->have_prev;
-    if (fabs(h) <= PREDICT_STEP && ms->have_tangent) {
+    int m = ms->have_prev;
+    if (fabs(h) > PREDICT_STEP || (m == 0 && !ms->have_tangent)) {
+        memcpy(u, ms->u, (size_t)N * sizeof *u);
+        return;
+    }
+    if (ms->have_tangent) {
         double d = x1 - x0;
         int curved = m >= 1 && fabs(h) <= 2.0 * fabs(d);
         for (int i = 0; i < N; i++) {
