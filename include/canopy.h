@@ -40,7 +40,8 @@ typedef enum {
     CANOPY_ENOCONV = -4,      /* the nonlinear (shooting) solve did not converge */
     CANOPY_EINTEGRATE = -5,   /* the meridian integration broke down */
     CANOPY_EUNSUPPORTED = -6, /* valid input that this version cannot solve */
-    CANOPY_ESUNDIALS = -7     /* an unexpected SUNDIALS failure */
+    CANOPY_ESUNDIALS = -7,    /* an unexpected SUNDIALS failure */
+    CANOPY_ELIMIT = -8        /* the load exceeds the limit load of the canopy (no equilibrium) */
 } canopy_status;
 
 /* A static English description of a status code. */
@@ -177,6 +178,11 @@ const char *canopy_solver_errmsg(const canopy_solver *solver);
    CANOPY_SUCCESS. */
 int canopy_solve(canopy_solver *solver, double P, canopy_result *res);
 
+/* After a solve that returned CANOPY_ELIMIT: the limit load (the largest
+   load of the branch of equilibria, located to 1e-6 relative or better);
+   else NAN. */
+double canopy_solver_limit_load(const canopy_solver *solver);
+
 /* Forgets the previous solution, so that the next solve starts cold. */
 void canopy_solver_reset(canopy_solver *solver);
 
@@ -223,8 +229,12 @@ void canopy_profile_free(canopy_profile *profile);
 typedef struct {
     double load; /* P, to a relative accuracy of 1e-6 or better */
     double s;    /* undeformed arclength at which the zone is born or dies */
-    int event;   /* +1: the zone appears as P increases; -1: it vanishes */
+    int event;   /* +1: the zone appears as P increases; -1: it vanishes;
+                    CANOPY_EVENT_LIMIT: a limit load (s is NAN), beyond which no
+                    equilibrium exists */
 } canopy_critical_load;
+
+#define CANOPY_EVENT_LIMIT 2
 
 /* Loads at which canopy_critical scans its range (geometrically spaced);
    events closer together than one scan interval may be missed. */

@@ -13,13 +13,12 @@
  * (lambda_a, p0). Integrating away from the apex keeps the singular
  * solutions of the apex decaying; multiple shooting handles the growing modes
  * of the upper taut zone (formulation.md section 5). The cap's error is of
- * relative order phibar_Q^2 and vanishes with apex_eps_phi.
+ * relative order phibar_Q^2 and vanishes with apex_eps_phi. The cold start
+ * (from the same canopy with a small hole) is in continuation.c.
  */
 #include "canopy_impl.h"
 
 #include <math.h>
-#include <stdlib.h>
-#include <string.h>
 
 /* The equibiaxial stress resultant N_a at stretch la (taut law with
    lambda_s = lambda_theta), and dN_a/dla, by Newton on lambda_s(N, la) = la. */
@@ -91,14 +90,15 @@ double apex_handover(const canopy_solver *S, double la, double p0)
     return S->geo.S - fmin(eta, 0.5 * S->geo.S);
 }
 
-/* The cap between E and Q for the held solution, as states with zbar
-   measured from Q, in the order of s given (descending from E). */
-int apex_sample_cap(canopy_solver *S, const double *sout, size_t n, sample_fn fn, void *user)
+/* The cap between E and Q of the solution (la, p0) handing over at sQ, as
+   states with zbar measured from Q, in the order of s given (descending from
+   E). */
+int apex_sample_cap(const canopy_solver *S, double la, double p0, double sQ, const double *sout,
+                    size_t n, sample_fn fn, void *user)
 {
     double N, kappa, yQ[NY], y[NY];
-    double la = S->u[0], p0 = S->u[1], sQ = S->ms.s[0];
     if (apex_values(S, la, p0, &N, &kappa) != 0 || apex_state(S, la, p0, sQ, yQ, NULL, NULL) != 0)
-        return set_error(S->errmsg, CANOPY_EINTEGRATE, "no apex state at lambda_a = %g", la);
+        return CANOPY_EINTEGRATE;
     meridian_set_apex(S->mer, N, la);
     for (size_t i = 0; i < n; i++) {
         double r;
@@ -112,53 +112,10 @@ int apex_sample_cap(canopy_solver *S, const double *sout, size_t n, sample_fn fn
     return CANOPY_SUCCESS;
 }
 
-double apex_cap_height(const canopy_solver *S)
+double apex_cap_height(const canopy_solver *S, double la, double p0, double sQ)
 {
     double N, kappa, yQ[NY];
-    if (apex_values(S, S->u[0], S->u[1], &N, &kappa) != 0 ||
-        apex_state(S, S->u[0], S->u[1], S->ms.s[0], yQ, NULL, NULL) != 0)
+    if (apex_values(S, la, p0, &N, &kappa) != 0 || apex_state(S, la, p0, sQ, yQ, NULL, NULL) != 0)
         return NAN;
     return (1.0 - cos(yQ[Y_PHB])) / kappa;
-}
-
-/* A cold start (formulation.md section 5): the same canopy with a small hole
-   (the top moved down by HOLE_FRACTION of the semi-axis c) is solved first;
-   its meridian is the initial guess for multiple shooting from the apex. */
-#define HOLE_FRACTION 0.005
-
-int apex_cold(canopy_solver *S, double P)
-{
-    canopy_scene *hs = canopy_scene_clone(S->scene);
-    if (!hs) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    hs->height = S->scene->z0 + S->scene->c * (1.0 - HOLE_FRACTION);
-    hs->solver.method = METHOD_AUTO;
-    hs->solver.direction = SHOOT_SKIRT;
-    canopy_solver *H = canopy_solver_alloc(hs);
-    canopy_result hr;
-    canopy_profile *hp = NULL;
-    int st;
-    if (!H) {
-        st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hs));
-        goto done;
-    }
-    st = canopy_solve(H, P, &hr);
-    if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
-    if (st != CANOPY_SUCCESS || !hp) {
-        st = set_error(S->errmsg, st != CANOPY_SUCCESS ? st : CANOPY_ENOMEM,
-                       "apex start: the canopy with a small hole failed: %s",
-                       canopy_solver_errmsg(H));
-        goto done;
-    }
-    /* the small-load balance P = pi p (rb0^2 - rE^2) of identity 1 without
-       the hole gives p; the stretch at the ring approximates lambda_a */
-    double rb0 = hp->rbar[0], rEh = hp->rbar[hp->count - 1];
-    double la = hp->lambda_s[hp->count - 1];
-    double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
-    st = ms_apex_init(S, hp, P, la, p);
-    if (st == CANOPY_SUCCESS) st = ms_solve_at(S, P, S->set.max_iterations);
-done:
-    canopy_profile_free(hp);
-    canopy_solver_free(H);
-    canopy_scene_free(hs);
-    return st;
 }

@@ -54,6 +54,16 @@ typedef struct {
     int march_steps;     /* M of the paper's marching scheme */
     double march_delta1; /* delta_1 of (26) */
     double march_delta2; /* delta_2 of Section 3.2 step 3(b) */
+    /* shooting layout and continuation (README "Numerics"; AUTO's DS,
+       DSMIN, DSMAX are step, step_min, step_max) */
+    double growth_single; /* one segment while the growth int kappa ds is below this */
+    double growth_budget; /* growth per segment of multiple shooting */
+    double step;          /* first continuation step in log P */
+    double step_min;      /* smallest step before the continuation gives up */
+    double step_max;      /* largest step in log P */
+    int max_cont_steps;   /* steps of one continuation */
+    int step_iterations;  /* Newton iterations of one continuation step */
+    double stall_ftol;    /* largest scaled residual accepted from a stalled Newton */
 } solver_settings;
 
 struct canopy_scene {
@@ -166,8 +176,6 @@ void pressure_free(pressure *pr);
 /* f(chi), chi = s / S in [0, 1]: the shape of p(s) = p0 f(s/S), eq. (44). */
 double pressure_shape(const pressure *pr, double chi);
 
-#endif /* CANOPY_IMPL_H */
-
 /* ---- meridian integrator (meridian.c) ---------------------------------------- */
 
 /* State of the meridian ODE (formulation.md section 1): rbar, zbar, phibar
@@ -227,9 +235,6 @@ typedef int (*system_fn)(void *user, const double *u, double *f, double *jac);
 
 typedef struct newton newton;
 
-/* Largest residual (scaled max-norm) accepted from a stalled iteration. */
-#define STALL_FTOL 1e-6
-
 newton *newton_alloc(int n, int mu, int ml, char *err);
 void newton_free(newton *nw);
 
@@ -238,10 +243,10 @@ void newton_free(newton *nw);
    the Jacobian (dense: column-major n x n; band: see newton.c). Returns 0 or a
    negative status with err set; *iters and *fnorm report the work. The solve
    has converged when the max-norm of f is below ftol or the scaled Newton
-   step below steptol. */
+   step below steptol, or when a stalled iteration ends below stall. */
 int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale,
-                 const double *fscale, double ftol, double steptol, int max_iters, int *iters,
-                 double *fnorm, char *err);
+                 const double *fscale, double ftol, double steptol, double stall, int max_iters,
+                 int *iters, double *fnorm, char *err);
 
 /* Band Jacobian entry (i, j) in the storage newton_solve passes to fn. */
 #define BAND_AT(jac, mu, ml, i, j) ((jac)[(size_t)(j) * ((mu) + (ml) + 1) + ((i) - (j) + (mu))])
@@ -254,151 +259,201 @@ const double *newton_last_jacobian(const newton *nw, const double *u);
    the last evaluation if it was made at u (as a rule), else of a new one.
    Returns 0, or -1 if the evaluation fails or J is singular. */
 int newton_tangent(newton *nw, const double *u, const double *b, double *x);
+/* Makes the Jacobian of the last evaluation the one at u (evaluating there if
+   needed). Returns 0 or -1. */
+int newton_jacobian_at(newton *nw, const double *u);
 
-/* ---- multiple shooting (multiple.c) ------------------------------------------- */
+/* ---- the problem the solver works on ----------------------------------------
 
-/* Nodes s[0] = 0 < ... < s[nseg] = S. Unknowns u: lambda_theta0, p, then
-   (rb, phb, F, p) at each interior node, so that the Jacobian is banded. */
+   Layering (file-level calls go down only):
+     models       geometry.c material.c pressure.c apex.c (the cap's closed form)
+     one segment  meridian.c (CVODE)
+     boundaries   bc.c (start states and end residuals, with derivatives)
+     solutions    solution.c (layout + unknowns; sampling: the one object that
+                  results, profiles and critical loads read)
+     shooting     shooting.c (the shooting equations on any number of segments,
+                  KINSOL via newton.c, node placement)
+     continuation continuation.c (cold start, steps in log P, limit loads)
+     API          solver.c (scaling, canopy_solve and friends), results.c,
+                  critical.c, march.c (the paper's scheme), verify.c
+   Everything below solver.c works in scaled variables: lengths in units of
+   the cord length L, stiffness in units of the law's modulus E, so that
+   L = 1 and E = 1 inside and both invariances of formulation.md section 7
+   hold to rounding. */
+
+/* Boundary kinds: how the first segment starts (the unknowns of block 0)
+   and which conditions close the last one. */
+enum bc_start {
+    BC_SKIRT = 0, /* at C: (lambda_theta0, p0); ends at E with lambda_theta = 1, phibar = 0 */
+    BC_RING, /* at E: (F_E, p0), rb = r_E, phibar = 0; ends at C with the cords (17)-(18), (6) */
+    BC_APEX  /* at Q near the apex: (lambda_a, p0), the cap; ends at C with the cords */
+};
+
+/* A solution: nodes s[0..nseg] in the order of integration, the unknowns u
+   (block 0 as above, then (rb, phb, F, p0) at each interior node) and the
+   load. Single shooting is nseg = 1. */
 typedef struct {
+    int start;
     int nseg;
-    int apex; /* from the apex down: s[0] = s_Q > ... > s[nseg] = 0, block 0 (lambda_a, p) */
-    double *s, *store;            /* the nodes; the block the arrays below live in */
-    double *u, *u_prev, *u_prev2; /* the solution and the two before it */
-    double P, P_prev, P_prev2;
-    int have_prev; /* how many of those two exist */
-    double F_end;  /* F at the end of the last segment, last evaluation */
-    double *dfdP;  /* d residuals / d P at the last evaluation with a Jacobian */
-    double *dudP;  /* tangent of the current solution, if have_tangent */
-    int have_tangent;
-    newton *nw;
-} multishoot;
+    double P;
+    double *s; /* nseg + 1 */
+    double *u; /* solution_unknowns(nseg) */
+} solution;
 
-/* Starts multiple shooting from the solution the solver holds. */
-int ms_start(canopy_solver *S);
-/* Newton (at most max_iters iterations) on the multiple-shooting equations
-   at load P from a secant or zero-order prediction; on success the solver
-   holds the new solution. */
-int ms_solve_at(canopy_solver *S, double P, int max_iters);
-/* Places the nodes anew from the held solution when the growth of the
-   solutions between nodes calls for it. */
-int ms_adapt(canopy_solver *S);
-/* Places the nodes anew when the layout has more than 1.5 times the
-   segments the budget asks for (after a long continuation). */
-int ms_refit(canopy_solver *S);
-/* The growth int kappa ds of the held layout by the trapezoidal rule on the
-   node values of F (no integration): the total, and in *worst the largest
-   over one segment. */
-double ms_growth(const canopy_solver *S, double *worst);
-int ms_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
-              double *yend);
-void ms_free(multishoot *ms);
-int ms_apex_init(canopy_solver *S, const canopy_profile *hole, double P, double la, double p);
+int solution_unknowns(int nseg);
+/* Offset of interior node k (1 <= k < nseg) in u. */
+int solution_block(int k);
+/* Allocates s and u for nseg segments (contents zero). Returns 0 or -1. */
+int solution_alloc(solution *sol, int start, int nseg);
+void solution_free(solution *sol);
+/* A deep copy into dst (freed first). Returns 0 or -1. */
+int solution_copy(solution *dst, const solution *src);
+/* Whether the first node is the top (ring or apex): sampled from E down. */
+int solution_descending(const solution *sol);
 
-/* ---- canopy without a hole (apex.c) --------------------------------------------- */
-
-/* The state at arclength s near the apex for apex stretch la and pressure
-   p0 (the spherical cap of the Laplace law), with d(rb, phb, F)/d la and
-   d/d p0 (either may be NULL). Returns -1 if no such state exists. */
-int apex_state(const canopy_solver *S, double la, double p0, double s, double *y, double *dla,
-               double *dp);
-/* N_a and the deformed apex curvature for (la, p0). */
-int apex_values(const canopy_solver *S, double la, double p0, double *N, double *kappa);
-/* The hand-over point s_Q where phibar = solver.apex_eps_phi. */
-double apex_handover(const canopy_solver *S, double la, double p0);
-/* Samples the cap of the held solution at sout (descending, all > s_Q). */
-int apex_sample_cap(canopy_solver *S, const double *sout, size_t n, sample_fn fn, void *user);
-/* Height of the cap above Q. */
-double apex_cap_height(const canopy_solver *S);
-/* Cold start at load P from the same canopy with a small hole. */
-int apex_cold(canopy_solver *S, double P);
-
-/* ---- solver (shoot.c) ---------------------------------------------------------- */
+/* ---- solver --------------------------------------------------------------------- */
 
 struct canopy_solver {
-    canopy_scene *scene;
-    geometry geo;
+    canopy_scene *scene;  /* the user's scene (user units) */
+    canopy_scene *scaled; /* the same in scaled units (see above) */
+    double len, stiff;    /* the units: L and E of the user's scene */
+    geometry geo;         /* scaled */
     material mat;
     pressure pr;
     solver_settings set;
     meridian *mer;
-    newton *nw2, *nw1;
-    double r0;             /* skirt radius */
-    double fmean;          /* area-weighted mean of the pressure shape */
-    double cond;           /* sensitivity of the last single-shooting root (shoot.c) */
-    int long_continuation; /* continue_to is on a long way: more segments */
-    int ms_active;
-    int apex; /* a canopy without a hole */
-    multishoot ms;
-    /* the converged solution this solver holds (incremental loading) */
+    double r0;    /* skirt radius (scaled) */
+    double L;     /* cord length (scaled: 1) */
+    double fmean; /* area-weighted mean of the pressure shape */
+    int apex;     /* a canopy without a hole */
+    /* the solution held (incremental loading) and the shooting state */
     int have_solution;
-    double P, u[2];           /* load, (lambda_theta0, p0) */
-    double FE;                /* F at the ring, for ring-down shooting */
-    double dudP[2];           /* tangent at the solution */
-    double P_prev, u_prev[2]; /* the solution before it, for the predictor (P_prev = 0: none) */
-    int newton_iterations;    /* accumulated over the current solve */
-    /* data of the system being solved */
-    double cur_P, cur_p;
-    double cache_dP[2];
-    char shot_err[ERRMSG_LEN];
+    solution sol;  /* the held root (from the skirt, or from the apex) */
+    solution ring; /* solver.direction = ring: the same root shot from the ring down */
+    /* user callbacks seen through the scaling */
+    canopy_material_law user_law;
+    canopy_shape_fn user_shape;
+    void *user_shape_data;
+    struct shooter *sh;
+    struct history *hist;
+    double limit_load; /* scaled; NAN unless the last solve ended at a limit load */
+    int newton_iterations;
     char errmsg[ERRMSG_LEN];
-    /* march.c (solver.method = march): the last converged march; NULL until
-       then, freed by march_free */
-    struct march_state *march;
+    char shot_err[ERRMSG_LEN];
+    struct march_state *march; /* march.c */
 };
 
-/* The state at the skirt C for load P and hoop stretch lt0: (6), (17)-(21).
-   dy0 (may be NULL) receives d(rb, phb, F)/d lt0. Returns -1 if rb0 >= L. */
+/* ---- boundary conditions (bc.c) ------------------------------------------------ */
+
+/* The state at the start of segment 0 for block-0 unknowns u0[2] at load P
+   (zbar = 0), at arclength s0 (the apex hand-over point; else C or E). d
+   receives d(rb, phb, F)/du0[j] in d[j][0..2] and dP d(rb, phb, F)/dP (either
+   may be NULL). Returns -1 when no start state exists (the skirt outside the
+   cords, no apex stress). */
+int bc_start_state(const canopy_solver *S, int start, double P, const double *u0, double s0,
+                   double *y0, double d[2][3], double *dP);
+/* The two end residuals at the end state y of the last segment, and, if jac,
+   their derivatives (2 x ncol, column-major) along ncol directions dy (3 each:
+   d(rb, phb, F)), and, if dfdP, their explicit derivative in P. */
+void bc_end_residuals(const canopy_solver *S, int start, double P, const double *y,
+                      const double *dy, int ncol, double *f, double *jac, double *dfdP);
+/* The skirt state (6), (17)-(21) for hoop stretch lt0, for the march and the
+   reaction; -1 if rb0 >= L. */
 int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0);
 
-/* Makes (P, u) the held solution; the one held before becomes the previous
-   one of the predictor. */
-void hold_solution(canopy_solver *S, double P, const double *u);
-/* Forgets the held solution. */
-void drop_solution(canopy_solver *S);
+/* ---- the canopy without a hole (apex.c) ---------------------------------------- */
 
-/* Residual tolerances of Newton (shoot.c). */
+int apex_state(const canopy_solver *S, double la, double p0, double s, double *y, double *dla,
+               double *dp);
+int apex_values(const canopy_solver *S, double la, double p0, double *N, double *kappa);
+double apex_handover(const canopy_solver *S, double la, double p0);
+int apex_sample_cap(const canopy_solver *S, double la, double p0, double sQ, const double *sout,
+                    size_t n, sample_fn fn, void *user);
+double apex_cap_height(const canopy_solver *S, double la, double p0, double sQ);
+
+/* ---- sampling a solution (solution.c) ------------------------------------------- */
+
+/* Integrates sol with outputs at sout (increasing s), reported in the order
+   of integration; yend (may be NULL) receives the state at the end. */
+int solution_sample(const canopy_solver *S, const solution *sol, const double *sout, size_t nout,
+                    sample_fn fn, void *user, double *yend, char *err);
+
+/* ---- shooting (shooting.c) ------------------------------------------------------ */
+
+typedef struct shooter shooter;
+shooter *shooter_alloc(void);
+void shooter_free(shooter *sh);
+
+/* Newton on the shooting equations of the layout of sol at load P from the
+   unknowns in sol (overwritten with the root). With fix >= 0 the unknown
+   u[0] is held at the value in sol and P becomes the unknown instead
+   (natural parameter lambda_theta0, for passing limit loads); *P is then
+   updated. On success the tangent du/dP (or d(P, u1...)/du0 with fix) is in
+   tangent (may be NULL). */
+int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
+                double *tangent, int *iters, char *err);
+/* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one
+   segment, else 0. */
+double shoot_sensitivity(const shooter *sh);
+/* The growth int kappa ds of the layout from its node values (no
+   integration): the total and the largest over one segment. */
+double shoot_growth(const canopy_solver *S, const solution *sol, double *worst);
+/* The number of segments the settings ask for at total growth g. */
+int shoot_segments_for(const canopy_solver *S, double g, double budget);
+/* A new layout of nseg segments (nseg <= 0: automatic from the growth, with
+   the given budget per segment) for the solution src, sampled at its nodes;
+   nodes also at corners of the undeformed meridian. */
+int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
+                   solution *dst, char *err);
+/* Samples src at the nodes of the layout dst (keeps dst's layout). */
+int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, char *err);
+
+/* ---- continuation (continuation.c) ---------------------------------------------- */
+
+typedef struct history history;
+history *history_alloc(void);
+void history_free(history *h);
+void history_clear(history *h);
+
+/* Brings the held solution to load P (scaled): continuation from the held
+   one, else a cold start. Returns 0, or a failure with S->errmsg set;
+   CANOPY_ELIMIT with S->limit_load when P lies beyond a limit load. */
+int continuation_reach(canopy_solver *S, double P);
+/* Newton from the guess; on success the root is held, with its tangent,
+   and the layout adapted. */
+int continuation_hold(canopy_solver *S, solution *guess);
+/* A cold start at P from nothing (see continuation.c). */
+int continuation_cold(canopy_solver *S, double P);
+/* The bracket of the ring residual on lambda_theta0 at pressure p0 (0: on
+   the curve of zero reaction), for the reaction of Fig. 3. */
+int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope);
+/* d(lambda_theta0, p0)/dP of the held root (from the skirt) in the user's
+   units. Returns 0, or -1 without one. */
+int continuation_tangent(const canopy_solver *S, double t[2]);
+/* Residual tolerances of Newton. */
 double newton_ftol(const canopy_solver *S);
 double newton_steptol(const canopy_solver *S);
+/* The small-strain pressure at load P (identity 4). */
 double pressure_scale(const canopy_solver *S, double P);
 
-/* The cord conditions at C, (17)-(18) and (6) with I = 0, as residuals f (2)
-   of the state yC, and, if jac, their derivatives (2 x ncol, column-major)
-   along the ncol directions dy (3 values each). */
-void cord_residuals(const canopy_solver *S, double P, const double *yC, const double *dy, int ncol,
-                    double *f, double *jac);
+/* ---- results (results.c) --------------------------------------------------------- */
 
-/* Whether the held solution is sampled from E down to C. */
-int solution_descending(const canopy_solver *S);
-
-/* Integrates the converged solution with outputs at sout (increasing s),
-   reported in the order of integration (from C up, or from E down, see
-   solution_descending); yend (may be NULL) receives the state at the end of
-   the pass. */
-int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
-                    double *yend);
-
-/* The paper's own marching scheme (Section 3.2, march.c): solves at load P
-   with solver.method = march and fills res completely. */
-int march_solve(canopy_solver *S, double P, canopy_result *res);
-
-/* Uniform output points of the pass that fills a result: its maxima and the
-   minimum of the wrinkle margin are refined by parabolas (profile.c). */
 #define RESULT_POINTS 501
-
-/* Fills the meridian-derived fields of res from the converged solution. */
+/* The solution results, profiles and critical loads read: the held root, or
+   its ring-down form with solver.direction = ring. */
+const solution *result_solution(const canopy_solver *S);
+/* Fills the meridian-derived fields of res (scaled units) from the held
+   solution. */
 int solution_results(canopy_solver *S, canopy_result *res);
-
-/* The minimum of the parabola through three points (s distinct, in either
-   order), when it lies between the outer two; else the middle value. */
 void parabola_min(const double *s, const double *g, double *gmin, double *smin);
+/* Converts a result, profile from scaled to the user's units (solver.c). */
+void unscale_result(const canopy_solver *S, canopy_result *res);
+void unscale_profile(const canopy_solver *S, canopy_profile *p);
 
 /* ---- marching scheme (march.c) ---------------------------------------------------- */
-/* Added with issue #6. march_solve is declared above. */
 
-/* The meridian of the last converged march, resampled by linear interpolation
-   at n >= 2 points uniform in s plus both sides of every zone interface. NULL
-   on failure, with S->errmsg set. */
+int march_solve(canopy_solver *S, double P, canopy_result *res);
 canopy_profile *march_profile(canopy_solver *S, size_t n);
-
-/* Frees what march_solve keeps in S (S->march); safe to call more than once. */
 void march_free(canopy_solver *S);
+
+#endif /* CANOPY_IMPL_H */

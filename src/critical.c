@@ -70,19 +70,25 @@ static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, 
 {
     *gmin = g0, *smin = s0;
     if (S->set.method == METHOD_MARCH) return CANOPY_SUCCESS; /* its own grid only */
+    /* in scaled units inside (solver.c) */
+    const double E = S->stiff, l = S->len;
+    g0 /= E, s0 /= l;
+    *gmin = g0, *smin = s0;
+    int st = CANOPY_SUCCESS;
     const double len = S->geo.S, w = WINDOW_HALF * len;
     double lo = fmax(0.0, s0 - w), hi = fmin(len, s0 + w);
-    if (!(hi > lo)) return CANOPY_SUCCESS;
+    if (!(hi > lo)) {
+        *gmin *= E, *smin *= l;
+        return CANOPY_SUCCESS;
+    }
     double *buf = malloc((size_t)(WINDOW_POINTS + 3 * WINDOW_POINTS) * sizeof *buf);
     if (!buf) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     double *sout = buf, *ss = buf + WINDOW_POINTS, *gg = ss + 3 * WINDOW_POINTS / 2;
-    int down = S->set.direction == SHOOT_RING && !S->ms_active;
-    for (int i = 0; i < WINDOW_POINTS; i++) {
-        int k = down ? WINDOW_POINTS - 1 - i : i;
-        sout[i] = lo + (hi - lo) * k / (WINDOW_POINTS - 1);
-    }
+    for (int i = 0; i < WINDOW_POINTS; i++)
+        sout[i] = lo + (hi - lo) * i / (WINDOW_POINTS - 1);
     window_acc a = {S, 0, 3 * WINDOW_POINTS / 2, ss, gg, 0};
-    int st = solution_sample(S, sout, WINDOW_POINTS, window_sample, &a, NULL);
+    st = solution_sample(S, result_solution(S), sout, WINDOW_POINTS, window_sample, &a, NULL,
+                         S->errmsg);
     if (st == CANOPY_SUCCESS && a.bad)
         st = set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a resampled point");
     if (st == CANOPY_SUCCESS && a.n > 0) {
@@ -104,6 +110,7 @@ static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, 
         }
     }
     free(buf);
+    *gmin *= E, *smin *= l;
     return st;
 }
 
@@ -111,6 +118,7 @@ static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, 
 typedef struct {
     double P, x; /* load and its logarithm */
     double g, s; /* refined minimum margin and where */
+    double held; /* the load the solver holds afterwards (scaled) */
     int count;   /* zones: at least 1 when g < 0, 0 when g >= 0 */
     int nzones;
     double zones[CANOPY_MAX_ZONES][2];
@@ -124,6 +132,7 @@ static int probe_at(canopy_solver *S, double P, probe *pb)
         st = refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, &pb->g, &pb->s);
     if (st != CANOPY_SUCCESS) return st;
     pb->P = P;
+    pb->held = S->sol.P;
     pb->x = log(P);
     pb->nzones = r.nzones;
     memcpy(pb->zones, r.zones, sizeof r.zones);
@@ -292,11 +301,20 @@ int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critica
         if (st == CANOPY_SUCCESS && have_prev) {
             st = events_between(S, &prev, &cur, &ev);
             /* the root search leaves the solver elsewhere: back to the scan */
-            if (st == CANOPY_SUCCESS && S->P != cur.P) st = probe_at(S, P, &cur);
+            if (st == CANOPY_SUCCESS && S->sol.P != cur.held) st = probe_at(S, P, &cur);
         }
         if (st == CANOPY_ENOMEM) {
             free(ev.v);
             return st;
+        }
+        if (st == CANOPY_ELIMIT) {
+            /* no equilibrium beyond: the limit load is the last event */
+            st = push_event(S, &ev, canopy_solver_limit_load(S), NAN, CANOPY_EVENT_LIMIT);
+            if (st != CANOPY_SUCCESS) {
+                free(ev.v);
+                return st;
+            }
+            break;
         }
         if (st != CANOPY_SUCCESS) {
             if (first == CANOPY_SUCCESS) {

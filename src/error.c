@@ -34,6 +34,8 @@ const char *canopy_strerror(int status)
         return "not supported";
     case CANOPY_ESUNDIALS:
         return "unexpected SUNDIALS failure";
+    case CANOPY_ELIMIT:
+        return "the load exceeds the limit load";
     default:
         return "unknown status";
     }
@@ -58,6 +60,8 @@ const char *canopy_status_word(int status)
         return "unsupported";
     case CANOPY_ESUNDIALS:
         return "sundials";
+    case CANOPY_ELIMIT:
+        return "limit";
     default:
         return "unknown";
     }

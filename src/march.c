@@ -201,7 +201,7 @@ static int shot(canopy_solver *S, double P, double lt0, double p, int record, sh
     struct march_state *ms = S->march;
     const material *mat = &S->mat;
     const int M = ms->M, apex = S->geo.rE == 0.0;
-    const double L = S->scene->L, Ncr = mat->Ncr, eps = S->set.apex_eps_phi;
+    const double L = S->L, Ncr = mat->Ncr, eps = S->set.apex_eps_phi;
     const double twopi = 2.0 * M_PI;
     memset(o, 0, sizeof *o);
     ms->shots++;
@@ -288,7 +288,7 @@ static int shot(canopy_solver *S, double P, double lt0, double p, int record, sh
 static int inner(canopy_solver *S, double P, double p, double guess, double step, double *lt0,
                  shot_out *o, int *why_lo)
 {
-    const double tol = S->set.march_delta2, lt_max = S->scene->L / S->march->r[0];
+    const double tol = S->set.march_delta2, lt_max = S->L / S->march->r[0];
     double x = fmin(fmax(guess, LT_MIN), lt_max * (1.0 - 1e-12));
     shot_out ox, olo, ohi;
     shot(S, P, x, p, 0, &ox);

@@ -175,8 +175,8 @@ static const char *kin_flag_text(int flag)
 }
 
 int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale,
-                 const double *fscale, double ftol, double steptol, int max_iters, int *iters,
-                 double *fnorm, char *err)
+                 const double *fscale, double ftol, double steptol, double stall, int max_iters,
+                 int *iters, double *fnorm, char *err)
 {
     int n = nw->n;
     nw->fn = fn, nw->user = user, nw->cache_valid = 0, nw->last_fail = 0;
@@ -201,8 +201,8 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
        decrease, at a residual that is small in absolute terms (STALL_FTOL)
        is a converged solve. (A huge Jacobian also makes tiny steps far from
        the root, hence the bound; the result is checked once more against its
-       end conditions, see settle in shoot.c.) */
-    double stall_ftol = fmax(100.0 * ftol, STALL_FTOL);
+       end conditions, see settle in solver.c.) */
+    double stall_ftol = fmax(100.0 * ftol, stall);
     if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol)
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
@@ -220,14 +220,19 @@ const double *newton_last_jacobian(const newton *nw, const double *u)
     return nw->jac;
 }
 
+int newton_jacobian_at(newton *nw, const double *u)
+{
+    if (newton_last_jacobian(nw, u)) return 0;
+    /* the solve ended on a stalled line search: evaluate at u */
+    if (nw->fn(nw->user, u, N_VGetArrayPointer(nw->x), nw->jac) != 0) return -1;
+    memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    nw->cache_valid = 1;
+    return 0;
+}
+
 int newton_tangent(newton *nw, const double *u, const double *b, double *x)
 {
-    if (!newton_last_jacobian(nw, u)) {
-        /* the solve ended on a stalled line search: evaluate at u */
-        if (nw->fn(nw->user, u, N_VGetArrayPointer(nw->x), nw->jac) != 0) return -1;
-        memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
-        nw->cache_valid = 1;
-    }
+    if (newton_jacobian_at(nw, u) != 0) return -1;
     load_jacobian(nw, nw->J);
     memcpy(N_VGetArrayPointer(nw->b), b, (size_t)nw->n * sizeof(double));
     if (SUNLinSolSetup(nw->LS, nw->J) != 0 || SUNLinSolSolve(nw->LS, nw->J, nw->x, nw->b, 0.0) != 0)

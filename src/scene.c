@@ -103,6 +103,14 @@ static const struct key keys[] = {
     {"solver", "march_steps", K_INT, OFF(solver.march_steps), INTS(10, 1e8), NULL, 0},
     {"solver", "march_delta1", K_REAL, OFF(solver.march_delta1), OPEN(0.0, 1.0), NULL, 0},
     {"solver", "march_delta2", K_REAL, OFF(solver.march_delta2), OPEN(0.0, 1.0), NULL, 0},
+    {"solver", "growth_single", K_REAL, OFF(solver.growth_single), POSITIVE, NULL, 0},
+    {"solver", "growth_budget", K_REAL, OFF(solver.growth_budget), POSITIVE, NULL, 0},
+    {"solver", "step", K_REAL, OFF(solver.step), OPEN(0.0, 10.0), NULL, 0},
+    {"solver", "step_min", K_REAL, OFF(solver.step_min), OPEN(0.0, 10.0), NULL, 0},
+    {"solver", "step_max", K_REAL, OFF(solver.step_max), OPEN(0.0, 10.0), NULL, 0},
+    {"solver", "max_cont_steps", K_INT, OFF(solver.max_cont_steps), INTS(1, 1e6), NULL, 0},
+    {"solver", "step_iterations", K_INT, OFF(solver.step_iterations), INTS(1, 1e6), NULL, 0},
+    {"solver", "stall_ftol", K_REAL, OFF(solver.stall_ftol), OPEN(0.0, 1.0), NULL, 0},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
@@ -366,6 +374,14 @@ canopy_scene *canopy_scene_alloc(void)
     sc->solver.march_steps = 10000;
     sc->solver.march_delta1 = 1e-2;
     sc->solver.march_delta2 = 1e-3;
+    sc->solver.growth_single = 28.0;
+    sc->solver.growth_budget = 6.0;
+    sc->solver.step = 0.5;
+    sc->solver.step_min = 1e-4;
+    sc->solver.step_max = 1.0;
+    sc->solver.max_cont_steps = 200;
+    sc->solver.step_iterations = 10;
+    sc->solver.stall_ftol = 1e-6;
     return sc;
 }
 

@@ -236,7 +236,7 @@ START_TEST(the_multiple_shooting_tangent_should_match_central_differences)
             canopy_solver *s =
                 make_solver(PARABOLIC, "solver.method", "multiple", "solver.rtol", "1e-11");
             solve(s, P + (j - 1) * h, &r[j]);
-            if (j == 1) t[0] = s->dudP[0], t[1] = s->dudP[1];
+            if (j == 1) ck_assert_int_eq(continuation_tangent(s, t), 0);
             canopy_solver_free(s);
         }
         ck_assert_close(t[0], (r[2].lambda_theta0 - r[0].lambda_theta0) / (2.0 * h), 1e-5, 0);

@@ -161,7 +161,7 @@ START_TEST(march_profile_should_run_from_the_skirt_to_the_ring_with_both_sides_o
     canopy_solver *s = march_solver(PARABOLIC, 4000, 1e-4);
     canopy_result r;
     ck_assert_int_eq(canopy_solve(s, 0.3, &r), CANOPY_SUCCESS);
-    canopy_profile *p = march_profile(s, 101);
+    canopy_profile *p = canopy_solver_profile(s, 101);
     ck_assert_ptr_nonnull(p);
     ck_assert_uint_eq(p->count, 101 + 2 * 2);
     ck_assert_close(p->s[0], 0.0, 0.0, 0.0);

@@ -1,63 +1,16 @@
 /*
- * Post-processing of a converged solution: one more integration from C to E
- * with dense outputs gives the wrinkle zones (from the zone interfaces the
- * integrator reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and
- * the meridian profile. The arrays of a profile belong to it.
+ * Post-processing of a converged solution (the solution object of
+ * solution.c, whatever method made it): one more integration with dense
+ * outputs gives the wrinkle zones (from the zone interfaces the integrator
+ * reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and the
+ * meridian profile. The arrays of a profile belong to it. Results are in
+ * scaled units here; solver.c converts them.
  */
 #include "canopy_impl.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-int solution_descending(const canopy_solver *S)
-{
-    return S->apex || (S->set.direction == SHOOT_RING && !S->ms_active);
-}
-
-int solution_sample(canopy_solver *S, const double *sout, size_t nout, sample_fn fn, void *user,
-                    double *yend)
-{
-    double y0[NY], y[NYS];
-    if (!S->have_solution)
-        return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
-    int down = solution_descending(S);
-    double *rev = NULL;
-    if (down && nout > 0) {
-        if (!(rev = malloc(nout * sizeof *rev)))
-            return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-        for (size_t i = 0; i < nout; i++)
-            rev[i] = sout[nout - 1 - i];
-        sout = rev;
-    }
-    int st;
-    if (S->apex) {
-        /* the cap above Q first, then the meridian from Q down */
-        size_t ncap = 0;
-        while (ncap < nout && sout[ncap] > S->ms.s[0])
-            ncap++;
-        st = apex_sample_cap(S, sout, ncap, fn, user);
-        if (st == CANOPY_SUCCESS) st = ms_sample(S, sout + ncap, nout - ncap, fn, user, yend);
-    } else if (S->ms_active) {
-        st = ms_sample(S, sout, nout, fn, user, yend);
-    } else {
-        double sa = 0.0, sb = S->geo.S;
-        if (down) {
-            const double yE[NY] = {S->geo.rE, 0.0, 0.0, S->FE};
-            memcpy(y0, yE, sizeof yE);
-            sa = S->geo.S, sb = 0.0;
-        } else {
-            skirt_state(S, S->P, S->u[0], y0, NULL);
-        }
-        st = meridian_segment(S->mer, S->u[1], sa, sb, y0, y, 1, sout, nout, fn, user, S->shot_err);
-        if (st != CANOPY_SUCCESS)
-            st = set_error(S->errmsg, st, "%s", S->shot_err);
-        else if (yend)
-            memcpy(yend, y, NY * sizeof *y);
-    }
-    free(rev);
-    return st;
-}
 
 /* Uniform output points on [0, S]. */
 static double *sample_points(const canopy_solver *S, size_t n)
@@ -166,14 +119,21 @@ static int result_sample(void *user, double s, const double *y, int zone)
     return 0;
 }
 
+const solution *result_solution(const canopy_solver *S)
+{
+    return S->ring.nseg > 0 ? &S->ring : &S->sol;
+}
+
 int solution_results(canopy_solver *S, canopy_result *res)
 {
+    const solution *sol = result_solution(S);
+    if (!S->have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
     double *s = sample_points(S, RESULT_POINTS), yend[NY];
     if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     result_acc a = {.S = S, .res = res};
     for (int q = 0; q < NQ; q++)
         a.best[q] = -INFINITY;
-    int st = solution_sample(S, s, RESULT_POINTS, result_sample, &a, yend);
+    int st = solution_sample(S, sol, s, RESULT_POINTS, result_sample, &a, yend, S->errmsg);
     free(s);
     if (st != CANOPY_SUCCESS) return st;
     res->max_Ns = a.best[Q_NS];
@@ -186,7 +146,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
                          CANOPY_MAX_ZONES);
     if (a.bad) return set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a profile point");
-    int down = solution_descending(S);
+    int down = solution_descending(sol);
     double wl = 0.0;
     for (int i = 0; i < res->nzones; i++) {
         double *z = res->zones[i];
@@ -202,31 +162,28 @@ int solution_results(canopy_solver *S, canopy_result *res)
         res->zones[i][0] = res->zones[j][0], res->zones[i][1] = res->zones[j][1];
         res->zones[j][0] = b, res->zones[j][1] = e;
     }
-    res->load = S->P;
-    res->lambda_theta0 = S->u[0];
-    res->pressure = S->u[1];
+    res->load = sol->P;
+    res->lambda_theta0 = sol->u[0];
+    res->pressure = sol->u[1];
     res->meridian_length = S->geo.S;
     res->wrinkle_fraction = wl / S->geo.S;
     if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
+    double f[2];
+    bc_end_residuals(S, sol->start, sol->P, yend, NULL, 0, f, NULL, NULL);
+    res->residual_norm = fmax(fabs(f[0]), fabs(f[1]));
     if (down) {
-        /* residuals of the cord conditions at C, see shot_down */
-        double L = S->scene->L, phb = yend[Y_PHB];
-        double f0 = (yend[Y_RB] + L * cos(phb)) / L;
-        double f1 = 2.0 * M_PI * yend[Y_F] * sin(phb) / S->P - 1.0;
         res->top_height = -yend[Y_ZB];
-        res->reaction = -S->P * f1;
-        res->residual_norm = fmax(fabs(f0), fabs(f1));
+        res->reaction = -sol->P * f[1]; /* the cord condition at C, bc.c */
         res->lambda_theta0 = yend[Y_RB] / S->r0;
-        if (S->apex) {
+        if (sol->start == BC_APEX) {
             double N;
-            res->top_height += apex_cap_height(S);
-            res->apex_stretch = S->u[0];
-            apex_values(S, S->u[0], S->u[1], &N, &res->apex_curvature);
+            res->top_height += apex_cap_height(S, sol->u[0], sol->u[1], sol->s[0]);
+            res->apex_stretch = sol->u[0];
+            apex_values(S, sol->u[0], sol->u[1], &N, &res->apex_curvature);
         }
     } else {
         res->top_height = yend[Y_ZB];
         res->reaction = 2.0 * M_PI * yend[Y_F] * sin(yend[Y_PHB]);
-        res->residual_norm = fmax(fabs(yend[Y_RB] / S->geo.rE - 1.0), fabs(res->reaction / S->P));
     }
     return CANOPY_SUCCESS;
 }
@@ -314,7 +271,15 @@ static void reverse_profile(canopy_profile *p)
 
 canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
 {
-    if (S->set.method == METHOD_MARCH) return march_profile(S, n);
+    if (S->set.method == METHOD_MARCH) {
+        canopy_profile *mp = march_profile(S, n);
+        if (mp) unscale_profile(S, mp);
+        return mp;
+    }
+    if (!S->have_solution) {
+        set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
+        return NULL;
+    }
     if (n < 2) {
         set_error(S->errmsg, CANOPY_EINVAL, "a profile needs at least 2 points, not %zu", n);
         return NULL;
@@ -328,15 +293,17 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
         set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         return NULL;
     }
-    int st = solution_sample(S, s, n, profile_sample, &a, NULL);
+    const solution *sol = result_solution(S);
+    int st = solution_sample(S, sol, s, n, profile_sample, &a, NULL, S->errmsg);
     free(s);
-    if (st == CANOPY_SUCCESS && !a.fail && solution_descending(S)) reverse_profile(p);
+    if (st == CANOPY_SUCCESS && !a.fail && solution_descending(sol)) reverse_profile(p);
     if (st == CANOPY_SUCCESS && a.fail)
         st = set_error(S->errmsg, a.fail, "could not evaluate the profile");
     if (st != CANOPY_SUCCESS) {
         canopy_profile_free(p);
         return NULL;
     }
+    unscale_profile(S, p);
     return p;
 }
 

@@ -1,0 +1,562 @@
+/*
+ * Continuation in the load and the cold start, in scaled units (solver.c).
+ *
+ * Steps are taken in x = log P: the step grows after a step that converged
+ * in few Newton iterations and shrinks fourfold after a failure, within
+ * [solver.step_min, solver.step_max] (AUTO-07p's DSMIN, DSMAX). The predictor
+ * is the exact tangent du/dP = -J^-1 dF/dP of the held root with the
+ * curvature from the solution before it, in log |u| where u keeps its sign
+ * (exact for the power laws of the small-load limit). After each step the
+ * layout follows the growth of the linearised problem (shooting.c): one
+ * segment while single shooting is well conditioned, more where it is not.
+ *
+ * Limit loads: where no equilibrium exists beyond some load (a fold of the
+ * curve u(P)), steps in P fail however short. The continuation then holds
+ * lambda_theta0 instead of P (shoot_solve with fix) and walks on in the
+ * direction in which P grows; a sign change of dP/dlambda_theta0 is the
+ * fold, located by secant steps on dP/dlambda_theta0 = 0.
+ *
+ * Cold start, scale-free and without a fixed anchor: the ring residual
+ * lambda_theta(E) - 1 on the curve of zero reaction is bracketed in
+ * lambda_theta0 by small steps outwards from 1 (wide steps jump over the
+ * narrow windows in which it changes sign), then Newton. Where single
+ * shooting cannot resolve the ring condition at the target (its sensitivity
+ * times the rounding error exceeds the stall tolerance), the anchor is the
+ * nearest load, in factors of 4 above (then below) the target, at which it
+ * can; the continuation goes from there.
+ */
+#include "canopy_impl.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Cold bracket: first and largest step in lambda_theta0, smallest
+   lambda_theta0, and the ring residual at which the bracket hands over to
+   Newton. */
+#define BRACKET_STEP 0.005
+#define BRACKET_STEP_MAX 0.02
+#define BRACKET_LT_MIN 0.2
+#define BRACKET_RESIDUAL 1e-2
+/* Anchor search: factor between candidate loads and how many of them. */
+#define ANCHOR_FACTOR 4.0
+#define ANCHOR_UP 8
+#define ANCHOR_DOWN 4
+/* Sensitivity of single shooting above which the layout gets more segments. */
+#define SENS_MULTIPLE 1e5
+/* Newton iterations of a cold start (it converges in 2-7 where it does). */
+#define COLD_ITERATIONS 15
+/* Limit loads: steps in lambda_theta0 (relative) and their count. */
+#define FOLD_STEP 1e-3
+#define FOLD_STEPS 200
+
+struct history {
+    solution prev; /* the solution before the held one, on the held layout (nseg 0: none) */
+    double *tangent;
+    int have_tangent;
+    double budget; /* growth per segment in force */
+};
+
+history *history_alloc(void)
+{
+    return calloc(1, sizeof(history));
+}
+
+void history_clear(history *h)
+{
+    solution_free(&h->prev);
+    free(h->tangent);
+    h->tangent = NULL;
+    h->have_tangent = 0;
+}
+
+void history_free(history *h)
+{
+    if (!h) return;
+    history_clear(h);
+    free(h);
+}
+
+double newton_ftol(const canopy_solver *S)
+{
+    return fmax(1e-1 * S->set.rtol, 1e-11);
+}
+
+double newton_steptol(const canopy_solver *S)
+{
+    return 1e-2 * S->set.rtol;
+}
+
+double pressure_scale(const canopy_solver *S, double P)
+{
+    double r0 = S->r0, rE = S->geo.rE;
+    return P / (M_PI * (r0 * r0 - rE * rE) * S->fmean);
+}
+
+/* ---- the held solution ------------------------------------------------------- */
+
+static int tangent_room(history *h, int N)
+{
+    double *t = realloc(h->tangent, (size_t)N * sizeof *t);
+    if (!t) return -1;
+    h->tangent = t;
+    return 0;
+}
+
+/* One Newton solve of the held layout's system at sol (its P, its guess):
+   on success sol becomes the held solution, the one held before the
+   previous one of the predictor. */
+static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
+{
+    history *h = S->hist;
+    int N = solution_unknowns(sol->nseg), iters = 0;
+    double *t = malloc((size_t)N * sizeof *t);
+    if (!t || tangent_room(h, N) != 0) {
+        free(t);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    int st = shoot_solve(S, S->sh, sol, -1, max_iters, t, &iters, S->errmsg);
+    S->newton_iterations += iters;
+    if (st == CANOPY_SUCCESS) {
+        if (S->have_solution && S->sol.nseg == sol->nseg && S->sol.P != sol->P) {
+            solution tmp = h->prev;
+            h->prev = S->sol;
+            S->sol = tmp;
+        }
+        if (solution_copy(&S->sol, sol) != 0) {
+            free(t);
+            return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        }
+        if (h->prev.nseg != sol->nseg) solution_free(&h->prev);
+        memcpy(h->tangent, t, (size_t)N * sizeof *t);
+        h->have_tangent = 1;
+        for (int i = 0; i < N; i++)
+            if (!isfinite(t[i])) h->have_tangent = 0;
+        S->have_solution = 1;
+    }
+    free(t);
+    return st < 0 ? st : iters;
+}
+
+/* The guess at load P from the held solution (see the head of the file). */
+static void predict(const canopy_solver *S, double P, solution *out)
+{
+    const history *hh = S->hist;
+    const solution *sol = &S->sol, *pv = &hh->prev;
+    const int N = solution_unknowns(sol->nseg);
+    double x = log(P), x0 = log(sol->P), h = x - x0;
+    int have_prev = pv->nseg == sol->nseg && pv->P > 0.0;
+    double d = have_prev ? log(pv->P) - x0 : 0.0;
+    int curved = have_prev && fabs(h) <= 2.0 * fabs(d);
+    out->P = P;
+    for (int i = 0; i < N; i++) {
+        double v = sol->u[i];
+        if (!hh->have_tangent) {
+            out->u[i] = v;
+            continue;
+        }
+        double vp = have_prev ? pv->u[i] : v, dv = hh->tangent[i] * sol->P; /* du/dx */
+        if (v != 0.0 && (!curved || vp * v > 0.0)) {
+            double w = log(fabs(v)), dw = dv / v;
+            double c = curved ? (log(fabs(vp)) - w - dw * d) / (d * d) : 0.0;
+            out->u[i] = copysign(exp(w + (dw + c * h) * h), v);
+        } else {
+            double c = curved ? (vp - v - dv * d) / (d * d) : 0.0;
+            out->u[i] = v + (dv + c * h) * h;
+        }
+    }
+}
+
+/* The layout for the held solution: more segments where single shooting is
+   ill conditioned or a segment outgrows the budget, fewer (down to one)
+   where the growth allows. */
+static int adapt(canopy_solver *S, int may_merge, int split)
+{
+    history *h = S->hist;
+    solution *sol = &S->sol;
+    if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
+    double worst, total = shoot_growth(S, sol, &worst);
+    int want = shoot_segments_for(S, total, h->budget);
+    if (split && S->set.nodes == 0) {
+        /* a step failed on this layout: at least twice the segments */
+        if (want < 2 * sol->nseg) want = sol->nseg == 1 ? 4 : 2 * sol->nseg;
+    } else if (S->set.nodes > 0) {
+        if (sol->nseg == S->set.nodes) return CANOPY_SUCCESS;
+    } else if (sol->nseg == 1) {
+        if (S->set.method != METHOD_MULTIPLE && shoot_sensitivity(S->sh) <= SENS_MULTIPLE)
+            return CANOPY_SUCCESS;
+        if (want < 4) want = 4;
+    } else {
+        int keep = worst <= 1.5 * h->budget && (2 * want >= sol->nseg || !may_merge);
+        if (keep) return CANOPY_SUCCESS;
+        if (want == 1 && !may_merge) return CANOPY_SUCCESS;
+    }
+    solution t = {0}, tp = {0};
+    int st = shoot_relayout(S, sol, want, h->budget, &t, S->errmsg);
+    if (st != CANOPY_SUCCESS) return st;
+    /* the previous solution on the new nodes keeps the predictor curved */
+    if (h->prev.nseg > 0 && solution_copy(&tp, &t) == 0 &&
+        shoot_resample(S, &h->prev, &tp, S->shot_err) != CANOPY_SUCCESS)
+        solution_free(&tp);
+    if (want == 1) {
+        /* back to one segment only if it reproduces the root well conditioned */
+        int r = solve_and_hold(S, &t, S->set.step_iterations);
+        solution_free(&tp);
+        if (r >= 0 && shoot_sensitivity(S->sh) <= SENS_MULTIPLE) {
+            solution_free(&t);
+            return CANOPY_SUCCESS;
+        }
+        /* stay with the segments held before */
+        solution_free(&t);
+        return r >= 0 ? adapt(S, 0, 0) : CANOPY_SUCCESS;
+    }
+    solution_free(&h->prev);
+    h->prev = tp;
+    solution_free(&S->sol);
+    S->sol = t;
+    h->have_tangent = 0;
+    /* a root on the new layout, with its tangent */
+    solution g = {0};
+    if (solution_copy(&g, &S->sol) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    int r = solve_and_hold(S, &g, S->set.max_iterations);
+    solution_free(&g);
+    return r < 0 ? r : CANOPY_SUCCESS;
+}
+
+int continuation_hold(canopy_solver *S, solution *guess)
+{
+    S->hist->budget = S->set.growth_budget;
+    int r = solve_and_hold(S, guess, S->set.max_iterations);
+    return r < 0 ? r : adapt(S, 1, 0);
+}
+
+/* ---- cold start ---------------------------------------------------------------- */
+
+static double ring_pressure(const canopy_solver *S, double P, double lt0)
+{
+    double rb0 = S->r0 * lt0, rE = S->geo.rE;
+    return P / (M_PI * (rb0 * rb0 - rE * rE) * S->fmean);
+}
+
+/* The ring residual lambda_theta(E) - 1 at pressure p0 (0: on the curve of
+   zero reaction). A trajectory that reaches the axis, goes slack or curls
+   back counts as -1, which keeps the residual increasing in lt0 (the
+   monotonicity of Section 3.2). */
+static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
+{
+    double y0[NY], yE[NY];
+    if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
+    int st = meridian_segment(S->mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0, S->geo.S, y0,
+                              yE, 0, NULL, 0, NULL, NULL, S->shot_err);
+    return st == CANOPY_SUCCESS ? yE[Y_RB] / S->geo.rE - 1.0 : -1.0;
+}
+
+int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
+{
+    double lt_max = (1.0 - 1e-9) * S->L / S->r0;
+    double lo = fmin(1.0, 0.5 * (1.0 + lt_max)), flo = ring_residual(S, P, p0, lo);
+    double hi = lo, fhi = flo, d = BRACKET_STEP;
+    int up_done = 0, down_done = 0;
+    while (!(flo < 0.0 && fhi > 0.0)) {
+        /* outwards from the start, on the side the sign calls for */
+        int up = flo < 0.0;
+        if ((up && up_done) || (!up && down_done))
+            return set_error(S->errmsg, CANOPY_ENOCONV,
+                             "no start: the ring residual keeps its sign for lambda_theta0 in "
+                             "[%g, %g]",
+                             lo, hi);
+        double x = up ? fmin(hi + d, lt_max) : fmax(lo - d, BRACKET_LT_MIN);
+        if (up && x >= lt_max) up_done = 1;
+        if (!up && x <= BRACKET_LT_MIN) down_done = 1;
+        double fx = ring_residual(S, P, p0, x);
+        if (up)
+            lo = hi, flo = fhi, hi = x, fhi = fx;
+        else
+            hi = lo, fhi = flo, lo = x, flo = fx;
+        d = fmin(1.5 * d, BRACKET_STEP_MAX);
+    }
+    /* Illinois steps while both ends are genuine trajectories, else bisection */
+    double mid = lo, wlo = 1.0, whi = 1.0;
+    int side = 0;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
+        mid = flo > -1.0 ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
+                         : 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+        double fm = ring_residual(S, P, p0, mid);
+        if (fabs(fm) < BRACKET_RESIDUAL) break;
+        if (fm < 0.0) {
+            lo = mid, flo = fm, wlo = 1.0;
+            if (side < 0) whi *= 0.5;
+            side = -1;
+        } else {
+            hi = mid, fhi = fm, whi = 1.0;
+            if (side > 0) wlo *= 0.5;
+            side = 1;
+        }
+    }
+    *lt0 = mid;
+    if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
+    return CANOPY_SUCCESS;
+}
+
+/* Single shooting from a bracketed lambda_theta0 at load P. */
+static int cold_at(canopy_solver *S, double P)
+{
+    double lt0, slope;
+    int st = continuation_bracket(S, P, 0.0, &lt0, &slope);
+    if (st != CANOPY_SUCCESS) return st;
+    /* neighbouring doubles of lambda_theta0 change the ring residual by
+       slope * DBL_EPSILON: above the stall tolerance Newton cannot converge */
+    if (fabs(slope) * DBL_EPSILON > S->set.stall_ftol)
+        return set_error(S->errmsg, CANOPY_ENOCONV,
+                         "single shooting cannot resolve the ring condition (d residual / d log "
+                         "lambda_theta0 = %.2g)",
+                         slope);
+    solution g = {0};
+    if (solution_alloc(&g, BC_SKIRT, 1) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    g.s[0] = 0.0, g.s[1] = S->geo.S;
+    g.P = P, g.u[0] = lt0, g.u[1] = ring_pressure(S, P, lt0);
+    history_clear(S->hist);
+    S->have_solution = 0;
+    int iters = S->set.max_iterations < COLD_ITERATIONS ? S->set.max_iterations : COLD_ITERATIONS;
+    int r = solve_and_hold(S, &g, iters);
+    solution_free(&g);
+    return r < 0 ? r : CANOPY_SUCCESS;
+}
+
+static int continue_to(canopy_solver *S, double P, int *folded);
+
+int continuation_cold(canopy_solver *S, double P)
+{
+    history *h = S->hist;
+    h->budget = S->set.growth_budget;
+    S->have_solution = 0;
+    int st = cold_at(S, P);
+    if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
+    char first[ERRMSG_LEN];
+    snprintf(first, sizeof first, "%s", S->errmsg);
+    /* the nearest anchor above, then below, where single shooting resolves */
+    for (int k = 1; k <= ANCHOR_UP + ANCHOR_DOWN; k++) {
+        double Pa =
+            k <= ANCHOR_UP ? P * pow(ANCHOR_FACTOR, k) : P * pow(ANCHOR_FACTOR, -(k - ANCHOR_UP));
+        if (cold_at(S, Pa) != CANOPY_SUCCESS) continue;
+        /* a long way down: more segments per unit of growth */
+        h->budget = 0.5 * S->set.growth_budget;
+        int folded = 0;
+        st = adapt(S, 1, 0);
+        if (st == CANOPY_SUCCESS) st = continue_to(S, P, &folded);
+        h->budget = S->set.growth_budget;
+        if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
+        if (st == CANOPY_ELIMIT) return st;
+        break;
+    }
+    char msg[ERRMSG_LEN];
+    snprintf(msg, sizeof msg, "%s", S->errmsg);
+    S->have_solution = 0;
+    if (!strcmp(msg, first)) return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s", first);
+    return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s; from an anchor load: %s", first,
+                     msg);
+}
+
+/* ---- limit loads ----------------------------------------------------------------- */
+
+/* A root with lambda_theta0 held at lt (from the guess in sol): P, and
+   dP/dlambda_theta0 in *dPdl. */
+static int solve_fixed(canopy_solver *S, solution *sol, double lt, double *dPdl)
+{
+    int N = solution_unknowns(sol->nseg), iters;
+    double *t = malloc((size_t)N * sizeof *t);
+    if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    sol->u[0] = lt;
+    int st = shoot_solve(S, S->sh, sol, 0, S->set.step_iterations, t, &iters, S->errmsg);
+    S->newton_iterations += iters;
+    *dPdl = t[0];
+    if (st == CANOPY_SUCCESS && !isfinite(*dPdl))
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "no tangent at lambda_theta0 = %g", lt);
+    free(t);
+    return st;
+}
+
+/* From the held solution (a step towards P failed), walks on in
+   lambda_theta0 in the direction in which the load grows. Returns success
+   with the held solution at P if the curve gets there, CANOPY_ELIMIT with
+   S->limit_load at a fold. */
+static int pass_or_locate_fold(canopy_solver *S, double P)
+{
+    if (S->sol.start != BC_SKIRT || !S->hist->have_tangent) return CANOPY_ENOCONV;
+    double dl_dP = S->hist->tangent[0];
+    if (!isfinite(dl_dP) || dl_dP == 0.0) return CANOPY_ENOCONV;
+    solution a = {0}, b = {0};
+    if (solution_copy(&a, &S->sol) != 0 || solution_copy(&b, &S->sol) != 0) {
+        solution_free(&a);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    double dir = dl_dP > 0.0 ? 1.0 : -1.0, la = a.u[0], ga = 1.0 / dl_dP, step = FOLD_STEP * la;
+    int st = CANOPY_ENOCONV;
+    for (int n = 0; n < FOLD_STEPS; n++) {
+        double lb = la + dir * step, gb;
+        /* a secant guess along the curve */
+        for (int i = 1; i < solution_unknowns(a.nseg); i++)
+            b.u[i] = a.u[i];
+        b.P = a.P + ga * (lb - la);
+        if (!(b.P > 0.0)) b.P = a.P;
+        st = solve_fixed(S, &b, lb, &gb);
+        if (st != CANOPY_SUCCESS) {
+            step *= 0.5;
+            if (step < 1e-9 * la) break;
+            continue;
+        }
+        if (b.P >= P) {
+            /* past the target: solve there in P from this side */
+            solution g = {0};
+            if (solution_copy(&g, &b) == 0) {
+                g.P = P;
+                g.u[0] = lb + (la - lb) * (b.P - P) / (b.P - a.P);
+                int r = solve_and_hold(S, &g, S->set.max_iterations);
+                st = r < 0 ? r : CANOPY_SUCCESS;
+            }
+            solution_free(&g);
+            break;
+        }
+        if (gb * ga < 0.0) {
+            /* dP/dlambda changed sign: the fold, by secant (Illinois) steps */
+            double l0 = la, g0 = ga, l1 = lb, g1 = gb, Pbest = fmax(a.P, b.P);
+            solution m = {0};
+            st = solution_copy(&m, &b) == 0 ? CANOPY_SUCCESS : CANOPY_ENOMEM;
+            for (int it = 0; st == CANOPY_SUCCESS && it < 60; it++) {
+                double lm = l1 - g1 * (l1 - l0) / (g1 - g0), gm;
+                if (!(lm > fmin(l0, l1) && lm < fmax(l0, l1))) lm = 0.5 * (l0 + l1);
+                st = solve_fixed(S, &m, lm, &gm);
+                if (st != CANOPY_SUCCESS) break;
+                Pbest = fmax(Pbest, m.P);
+                if (gm * g1 < 0.0)
+                    l0 = l1, g0 = g1;
+                else
+                    g0 *= 0.5;
+                l1 = lm, g1 = gm;
+                if (fabs(l1 - l0) < 1e-10 * fabs(l1) || gm == 0.0) break;
+            }
+            solution_free(&m);
+            if (st == CANOPY_SUCCESS) {
+                S->limit_load = Pbest;
+                st = CANOPY_ELIMIT;
+            }
+            break;
+        }
+        solution tmp = a;
+        a = b, b = tmp;
+        la = lb, ga = gb;
+        step = fmin(2.0 * step, 0.02 * la);
+    }
+    solution_free(&a), solution_free(&b);
+    return st;
+}
+
+/* ---- continuation --------------------------------------------------------------- */
+
+/* A scaled load in the user's units, for messages. */
+static double user_load(const canopy_solver *S, double P)
+{
+    return P * S->stiff * S->len;
+}
+
+static double clamp_step(const canopy_solver *S, double h)
+{
+    return copysign(fmin(fmax(fabs(h), S->set.step_min), S->set.step_max), h);
+}
+
+static int continue_to(canopy_solver *S, double P, int *folded)
+{
+    double x = log(S->sol.P), xt = log(P), h = clamp_step(S, copysign(S->set.step, xt - x));
+    int up = xt > x, split_tried = 0;
+    solution g = {0};
+    int st = CANOPY_SUCCESS;
+    *folded = 0;
+    for (int n = 0; x != xt; n++) {
+        if (n >= S->set.max_cont_steps) {
+            st = set_error(S->errmsg, CANOPY_ENOCONV,
+                           "continuation did not reach P = %g in solver.max_cont_steps = %d steps "
+                           "(last load reached %.6g)",
+                           user_load(S, P), S->set.max_cont_steps, user_load(S, exp(x)));
+            break;
+        }
+        double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
+        if (g.nseg != S->sol.nseg) {
+            solution_free(&g);
+            if (solution_copy(&g, &S->sol) != 0) {
+                st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+                break;
+            }
+        }
+        memcpy(g.s, S->sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
+        predict(S, Pn, &g);
+        int r = solve_and_hold(S, &g, S->set.step_iterations);
+        if (r >= 0) {
+            x = xn;
+            double grow = r <= 2 ? 2.0 : r <= 3 ? 1.5 : r <= 5 ? 1.0 : 0.5;
+            h = copysign(fmin(fabs(h) * grow, S->set.step_max), h);
+            st = adapt(S, up, 0);
+            if (st != CANOPY_SUCCESS) break;
+            split_tried = 0;
+            continue;
+        }
+        if (r == CANOPY_ENOMEM) {
+            st = r;
+            break;
+        }
+        /* a failed step: first more segments (once), then shorter steps */
+        if (!split_tried && S->set.method != METHOD_SINGLE && S->set.nodes == 0) {
+            int old = S->sol.nseg;
+            split_tried = 1;
+            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->sol.nseg != old) continue;
+        }
+        h *= 0.25;
+        if (fabs(h) >= S->set.step_min) continue;
+        /* a fold ahead? */
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg);
+        if (up) {
+            st = pass_or_locate_fold(S, P);
+            if (st == CANOPY_SUCCESS) {
+                *folded = 1;
+                x = xt;
+                break;
+            }
+            if (st == CANOPY_ELIMIT) break;
+        }
+        double lt_max = S->L / S->r0;
+        st = set_error(S->errmsg, CANOPY_ENOCONV,
+                       "continuation to P = %g stalled at P = %.6g (%d segments, step %.2g in log "
+                       "P)%s: %s",
+                       user_load(S, P), user_load(S, exp(x)), S->sol.nseg, 4.0 * h,
+                       S->sol.start == BC_SKIRT && S->sol.u[0] > 0.999 * lt_max
+                           ? "; the cords become horizontal (rbar0 -> L)"
+                           : "",
+                       msg);
+        break;
+    }
+    solution_free(&g);
+    return st;
+}
+
+int continuation_reach(canopy_solver *S, double P)
+{
+    S->limit_load = NAN;
+    if (!S->have_solution) return continuation_cold(S, P);
+    if (S->sol.P == P) return CANOPY_SUCCESS;
+    int folded;
+    return continue_to(S, P, &folded);
+}
+
+int continuation_tangent(const canopy_solver *S, double t[2])
+{
+    const history *h = S->hist;
+    if (!S->have_solution || !h->have_tangent || S->sol.start != BC_SKIRT) return -1;
+    double F = S->stiff * S->len; /* the unit of load */
+    t[0] = h->tangent[0] / F;
+    t[1] = h->tangent[1] * (S->stiff / S->len) / F;
+    return 0;
+}

@@ -1,0 +1,400 @@
+/*
+ * The shooting equations on a layout of any number of segments (single
+ * shooting is one segment), solved by KINSOL with the exact Jacobian from
+ * the sensitivities the meridian integrator carries.
+ *
+ * At small loads the upper taut zone carries a tiny N_s and the linearised
+ * meridian equations grow like exp(int kappa ds), kappa ~ sqrt(E / (F r0))
+ * (formulation.md section 3): nodes s_0 < ... < s_n split the meridian so
+ * that no segment grows by more than exp(solver.growth_budget). The unknowns
+ * are block 0 (see bc.c) and (rb, phb, F, p) at each interior node: p is a
+ * state with dp/ds = 0, so that every residual couples two neighbouring
+ * blocks only and the Jacobian is banded (mu = ml = 5). The residuals are
+ * the continuity of (rb, phb, F, p) at the interior nodes and the two end
+ * conditions of bc.c.
+ *
+ * Near a limit load the curve u(P) turns back and the Jacobian becomes
+ * singular; with fix = 0 the hoop stretch lambda_theta0 is held instead and
+ * P takes its column (only the skirt state depends on P, so the column
+ * stays inside the band).
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define BAND 5
+/* Points at which a solution is sampled to place nodes. */
+#define PLACE_POINTS 2001
+#define MAX_SEGMENTS 4000
+
+struct shooter {
+    newton *nw;
+    int N, mu; /* size of nw; mu < 0: dense */
+    double *dfdP, *col0, *u, *us, *fs, *rhs;
+    /* the system being solved */
+    canopy_solver *S;
+    const solution *sol;
+    int fix;
+    double u0;   /* the fixed value of u[0] */
+    double sens; /* sensitivity of the ring condition at the last root (one segment) */
+};
+
+shooter *shooter_alloc(void)
+{
+    return calloc(1, sizeof(shooter));
+}
+
+static void shooter_release(shooter *sh)
+{
+    newton_free(sh->nw);
+    free(sh->dfdP);
+    sh->nw = NULL;
+    sh->dfdP = sh->col0 = sh->u = sh->us = sh->fs = sh->rhs = NULL;
+    sh->N = 0;
+}
+
+void shooter_free(shooter *sh)
+{
+    if (!sh) return;
+    shooter_release(sh);
+    free(sh);
+}
+
+static int shooter_size(shooter *sh, int N, char *err)
+{
+    if (sh->N == N && sh->nw) return CANOPY_SUCCESS;
+    shooter_release(sh);
+    sh->mu = N > BAND + 1 ? BAND : -1;
+    sh->dfdP = calloc(6 * (size_t)N, sizeof(double));
+    if (!sh->dfdP) return set_error(err, CANOPY_ENOMEM, "out of memory");
+    sh->col0 = sh->dfdP + N, sh->u = sh->col0 + N, sh->us = sh->u + N, sh->fs = sh->us + N;
+    sh->rhs = sh->fs + N;
+    if (!(sh->nw = newton_alloc(N, sh->mu, sh->mu, err))) {
+        free(sh->dfdP);
+        sh->dfdP = NULL;
+        return CANOPY_ESUNDIALS;
+    }
+    sh->N = N;
+    return CANOPY_SUCCESS;
+}
+
+/* Jacobian entry (i, j), dense (column-major) or band. */
+static double *jac_at(const shooter *sh, double *jac, int i, int j)
+{
+    return sh->mu < 0 ? jac + i + (size_t)j * sh->N : &BAND_AT(jac, sh->mu, sh->mu, i, j);
+}
+
+static int shooting_system(void *user, const double *v, double *f, double *jac)
+{
+    shooter *sh = user;
+    canopy_solver *S = sh->S;
+    const solution *sol = sh->sol;
+    const int n = sol->nseg, N = sh->N;
+    double *u = sh->u, P = sh->fix ? v[0] : sol->P;
+    memcpy(u, v, (size_t)N * sizeof *u);
+    if (sh->fix) u[0] = sh->u0;
+    if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
+    if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
+    double y0[NY], y[NYS], d0[2][3], dP0[3], p;
+    for (int k = 0; k < n; k++) {
+        const int c0 = k == 0 ? 0 : solution_block(k), nc = k == 0 ? 2 : 4;
+        if (k == 0) {
+            p = u[1];
+            if (bc_start_state(S, sol->start, P, u, sol->s[0], y0, d0, dP0) != 0)
+                return set_error(S->shot_err, CANOPY_EINTEGRATE, "no start state for u0 = %.6g",
+                                 u[0]);
+        } else {
+            const double *b = u + c0;
+            y0[Y_RB] = b[0], y0[Y_ZB] = 0.0, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
+            p = b[3];
+        }
+        int st = meridian_segment(S->mer, p, sol->s[k], sol->s[k + 1], y0, y, 1, NULL, 0, NULL,
+                                  NULL, S->shot_err);
+        if (st != CANOPY_SUCCESS) return st;
+        const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
+        /* d e / d (this segment's start unknowns), directions as columns,
+           and as the last one d e / d P */
+        double dcol[5][3];
+        for (int i = 0; i < 3; i++) {
+            const double *row = Phi + 3 * i;
+            if (k == 0) {
+                for (int j = 0; j < 2; j++)
+                    dcol[j][i] = row[0] * d0[j][0] + row[1] * d0[j][1] + row[2] * d0[j][2];
+                dcol[1][i] += psi[i];
+                dcol[2][i] = row[0] * dP0[0] + row[1] * dP0[1] + row[2] * dP0[2];
+            } else {
+                dcol[0][i] = row[0], dcol[1][i] = row[1], dcol[2][i] = row[2], dcol[3][i] = psi[i];
+                dcol[4][i] = 0.0;
+            }
+        }
+        const double *dPe = k == 0 ? dcol[2] : dcol[4];
+        const int pcol = k == 0 ? 1 : c0 + 3;
+        if (k < n - 1) {
+            int r = 4 * k, nb = solution_block(k + 1);
+            f[r] = y[Y_RB] - u[nb];
+            f[r + 1] = y[Y_PHB] - u[nb + 1];
+            f[r + 2] = y[Y_F] - u[nb + 2];
+            f[r + 3] = p - u[nb + 3];
+            if (!jac) continue;
+            for (int i = 0; i < 4; i++)
+                sh->dfdP[r + i] = i < 3 ? dPe[i] : 0.0;
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < nc; j++)
+                    *jac_at(sh, jac, r + i, c0 + j) = dcol[j][i];
+            *jac_at(sh, jac, r + 3, pcol) = 1.0;
+            for (int i = 0; i < 4; i++)
+                *jac_at(sh, jac, r + i, nb + i) = -1.0;
+            continue;
+        }
+        int r = 4 * (n - 1);
+        double J[2 * 5], dfe[2];
+        /* k == 0: columns (u0, p, P); else (rb, phb, F, p, P) */
+        double dirs[5][3];
+        for (int j = 0; j < nc; j++)
+            memcpy(dirs[j], dcol[j], sizeof dirs[j]);
+        memcpy(dirs[nc], dPe, sizeof dirs[nc]);
+        bc_end_residuals(S, sol->start, P, y, &dirs[0][0], nc + 1, f + r, jac ? J : NULL, dfe);
+        if (!jac) continue;
+        for (int j = 0; j < nc; j++) {
+            *jac_at(sh, jac, r, c0 + j) = J[2 * j];
+            *jac_at(sh, jac, r + 1, c0 + j) = J[2 * j + 1];
+        }
+        sh->dfdP[r] = J[2 * nc] + dfe[0];
+        sh->dfdP[r + 1] = J[2 * nc + 1] + dfe[1];
+    }
+    if (jac) {
+        /* column 0 as d f / d u0; with fix, replaced by d f / d P (rows of
+           segment 0 only, see the head of this file) */
+        int rows = N < 4 ? N : 4;
+        for (int i = 0; i < N; i++)
+            sh->col0[i] = i < rows ? *jac_at(sh, jac, i, 0) : 0.0;
+        if (sh->fix)
+            for (int i = 0; i < rows; i++)
+                *jac_at(sh, jac, i, 0) = sh->dfdP[i];
+    }
+    return CANOPY_SUCCESS;
+}
+
+int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
+                double *tangent, int *iters, char *err)
+{
+    const int n = sol->nseg, N = solution_unknowns(n);
+    int st = shooter_size(sh, N, err);
+    *iters = 0;
+    if (st != CANOPY_SUCCESS) return st;
+    sh->S = S, sh->sol = sol, sh->fix = fix >= 0, sh->u0 = sol->u[0];
+    const double P = sol->P, ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
+    double *v = malloc((size_t)N * sizeof *v), fnorm;
+    if (!v) return set_error(err, CANOPY_ENOMEM, "out of memory");
+    memcpy(v, sol->u, (size_t)N * sizeof *v);
+    if (sh->fix) v[0] = P;
+    sh->us[0] = sh->fix ? P : sol->start == BC_RING ? Fs : 1.0;
+    sh->us[1] = ps;
+    for (int k = 1; k < n; k++) {
+        double *b = sh->us + solution_block(k), *c = sh->fs + 4 * (k - 1);
+        b[0] = c[0] = S->r0, b[1] = c[1] = 1.0, b[2] = c[2] = Fs, b[3] = c[3] = ps;
+    }
+    sh->fs[N - 2] = sh->fs[N - 1] = 1.0;
+    S->shot_err[0] = 0;
+    st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
+                      newton_steptol(S), S->set.stall_ftol, max_iters, iters, &fnorm, err);
+    if (st != CANOPY_SUCCESS) {
+        if (S->shot_err[0]) {
+            size_t len = strlen(err);
+            snprintf(err + len, ERRMSG_LEN - len, "; last failed shot: %s", S->shot_err);
+        }
+        free(v);
+        return st;
+    }
+    /* the tangent: J t = -d f / d P (or, with fix, -d f / d u0) at the root */
+    if (tangent) {
+        if (newton_jacobian_at(sh->nw, v) == 0) {
+            const double *b = sh->fix ? sh->col0 : sh->dfdP;
+            for (int i = 0; i < N; i++)
+                sh->rhs[i] = -b[i];
+            if (newton_tangent(sh->nw, v, sh->rhs, tangent) != 0)
+                for (int i = 0; i < N; i++)
+                    tangent[i] = NAN;
+        } else {
+            for (int i = 0; i < N; i++)
+                tangent[i] = NAN;
+        }
+    }
+    /* how strongly the ring condition reacts to a relative change of the
+       unknowns of one segment: the conditioning of single shooting */
+    const double *J = n == 1 ? newton_last_jacobian(sh->nw, v) : NULL;
+    sh->sens = J ? fmax(fabs(J[0]) * fabs(v[0]), fabs(J[2]) * ps) : 0.0;
+    if (sh->fix) {
+        sol->P = v[0];
+        v[0] = sh->u0;
+    }
+    memcpy(sol->u, v, (size_t)N * sizeof *v);
+    free(v);
+    return CANOPY_SUCCESS;
+}
+
+double shoot_sensitivity(const shooter *sh)
+{
+    return sh->sens;
+}
+
+/* ---- layouts --------------------------------------------------------------------- */
+
+static double kappa(const canopy_solver *S, double F)
+{
+    return sqrt(1.0 / (fmax(F, 1e-300) * S->r0)); /* E = 1 in scaled units */
+}
+
+double shoot_growth(const canopy_solver *S, const solution *sol, double *worst)
+{
+    double total = 0.0, kprev = 0.0;
+    *worst = 0.0;
+    for (int k = 0; k < sol->nseg; k++) {
+        double y0[NY], F;
+        if (k == 0) {
+            if (bc_start_state(S, sol->start, sol->P, sol->u, sol->s[0], y0, NULL, NULL) != 0)
+                return *worst = INFINITY;
+            F = y0[Y_F];
+        } else {
+            F = sol->u[solution_block(k) + 2];
+        }
+        double kk = kappa(S, F);
+        if (k > 0) {
+            double g = 0.5 * (kprev + kk) * fabs(sol->s[k] - sol->s[k - 1]);
+            total += g;
+            *worst = fmax(*worst, g);
+        }
+        kprev = kk;
+    }
+    /* the last segment at its start value */
+    double g = kprev * fabs(sol->s[sol->nseg] - sol->s[sol->nseg - 1]);
+    *worst = fmax(*worst, g);
+    return total + g;
+}
+
+int shoot_segments_for(const canopy_solver *S, double g, double budget)
+{
+    if (S->set.nodes > 0) return S->set.nodes;
+    if (S->set.method == METHOD_SINGLE) return 1;
+    if (g <= S->set.growth_single && S->set.method != METHOD_MULTIPLE) return 1;
+    double n = ceil(g / budget);
+    return n < 4 ? 4 : n > MAX_SEGMENTS ? MAX_SEGMENTS : (int)n;
+}
+
+typedef struct {
+    double *s, *F;
+    size_t n, cap;
+} F_samples;
+
+static int collect_F(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    F_samples *a = user;
+    if (a->n > 0 && s == a->s[a->n - 1]) return 0; /* interface rows repeat s */
+    if (a->n == a->cap) return 1;
+    a->s[a->n] = s;
+    a->F[a->n] = y[Y_F];
+    a->n++;
+    return 0;
+}
+
+static void reverse(double *x, size_t n)
+{
+    for (size_t i = 0; i < n / 2; i++) {
+        double t = x[i];
+        x[i] = x[n - 1 - i], x[n - 1 - i] = t;
+    }
+}
+
+typedef struct {
+    double *u;
+    const double *nodes;
+    int k, nseg;
+} node_acc;
+
+/* Keeps the states at the nodes (reported in the order of integration). */
+static int collect_nodes(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    node_acc *a = user;
+    if (a->k >= a->nseg || s != a->nodes[a->k]) return 0;
+    double *b = a->u + solution_block(a->k);
+    b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F];
+    a->k++;
+    return 0;
+}
+
+int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, char *err)
+{
+    const int n = dst->nseg;
+    dst->P = src->P;
+    dst->u[0] = src->u[0], dst->u[1] = src->u[1];
+    for (int k = 1; k < n; k++)
+        dst->u[solution_block(k) + 3] = src->u[1];
+    if (n < 2) return CANOPY_SUCCESS;
+    double *asc = malloc((size_t)(n - 1) * sizeof *asc);
+    if (!asc) return set_error(err, CANOPY_ENOMEM, "out of memory");
+    int down = solution_descending(dst);
+    for (int k = 0; k < n - 1; k++)
+        asc[k] = down ? dst->s[n - 1 - k] : dst->s[k + 1];
+    node_acc a = {dst->u, dst->s, 1, n};
+    int st = solution_sample(S, src, asc, (size_t)(n - 1), collect_nodes, &a, NULL, err);
+    free(asc);
+    if (st == CANOPY_SUCCESS && a.k != n)
+        st = set_error(err, CANOPY_EINTEGRATE, "could not sample the solution at its nodes");
+    return st;
+}
+
+int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
+                   solution *dst, char *err)
+{
+    size_t cap = PLACE_POINTS + (size_t)S->set.max_events + 1;
+    double *pts = malloc(PLACE_POINTS * sizeof *pts), *cum = malloc(cap * sizeof *cum);
+    F_samples a = {malloc(cap * sizeof(double)), malloc(cap * sizeof(double)), 0, cap};
+    solution t = {0};
+    int st = CANOPY_SUCCESS;
+    if (!pts || !a.s || !a.F || !cum) {
+        st = set_error(err, CANOPY_ENOMEM, "out of memory");
+        goto done;
+    }
+    /* the growth is integrated where the ODE is: up to Q for an apex */
+    double top = src->start == BC_APEX ? src->s[0] : S->geo.S;
+    for (int i = 0; i < PLACE_POINTS; i++)
+        pts[i] = top * i / (PLACE_POINTS - 1.0);
+    st = solution_sample(S, src, pts, PLACE_POINTS, collect_F, &a, NULL, err);
+    if (st != CANOPY_SUCCESS) goto done;
+    if (a.n > 1 && a.s[0] > a.s[a.n - 1]) reverse(a.s, a.n), reverse(a.F, a.n);
+    cum[0] = 0.0;
+    for (size_t i = 1; i < a.n; i++)
+        cum[i] =
+            cum[i - 1] + 0.5 * (kappa(S, a.F[i - 1]) + kappa(S, a.F[i])) * (a.s[i] - a.s[i - 1]);
+    double total = cum[a.n - 1];
+    int n = nseg > 0 ? nseg : shoot_segments_for(S, total, budget);
+    if (solution_alloc(&t, src->start, n) != 0) {
+        st = set_error(err, CANOPY_ENOMEM, "out of memory");
+        goto done;
+    }
+    /* nodes at equal increments of the growth, in increasing s */
+    t.s[0] = 0.0, t.s[n] = top;
+    size_t i = 0;
+    for (int k = 1; k < n; k++) {
+        double target = total * k / n;
+        while (i + 2 < a.n && cum[i + 1] < target)
+            i++;
+        double w = (target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300);
+        t.s[k] = a.s[i] + fmin(fmax(w, 0.0), 1.0) * (a.s[i + 1] - a.s[i]);
+    }
+    if (solution_descending(&t)) reverse(t.s, (size_t)n + 1);
+    st = shoot_resample(S, src, &t, err);
+    if (st == CANOPY_SUCCESS) {
+        solution_free(dst);
+        *dst = t;
+        t.s = t.u = NULL;
+    }
+done:
+    solution_free(&t);
+    free(pts), free(a.s), free(a.F), free(cum);
+    return st;
+}

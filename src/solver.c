@@ -1,0 +1,518 @@
+/*
+ * The solver API: set-up, the scaling, solves, sweeps and the ring reaction.
+ *
+ * Scaling. Inside the solver every length is in units of the cord length L
+ * and every stiffness (E h, N_cr, the moduli, N_s, N_theta) in units of the
+ * law's small-strain modulus E, so loads and F are in units of E L and the
+ * pressure in units of E / L. Both exact invariances of formulation.md
+ * section 7 (stiffness times k with P times k; lengths times k with P times k)
+ * then give the same scaled problem, up to the rounding of the division, and
+ * no tolerance, threshold or step bound means different things at different
+ * scales. User callbacks are seen through the same scaling.
+ *
+ * A solve brings the held root to the load by continuation (continuation.c)
+ * and checks it: the end conditions of the sampled solution must hold to
+ * 1000 rtol (the acceptance scales with the tolerance).
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Acceptance of the end conditions of a result, in units of rtol. */
+#define RESULT_RESIDUAL_RTOL 1e3
+/* Cold start of a canopy without a hole: the same canopy with a small hole
+   (the top moved down by HOLE_FRACTION of the semi-axis c). */
+#define HOLE_FRACTION 0.005
+
+/* ---- scaling ------------------------------------------------------------------- */
+
+static int scaled_taut(double Ns, double lt, double *ls, double *Nt, double d[4], void *user)
+{
+    const canopy_solver *S = user;
+    double E = S->stiff;
+    int st = S->user_law.taut(Ns * E, lt, ls, Nt, d, S->user_law.user);
+    *Nt /= E;
+    d[0] *= E, d[3] /= E;
+    return st;
+}
+
+static int scaled_wrinkled(double Ns, double N_cr, double *ls, double *dls, void *user)
+{
+    const canopy_solver *S = user;
+    int st = S->user_law.wrinkled(Ns * S->stiff, N_cr * S->stiff, ls, dls, S->user_law.user);
+    *dls *= S->stiff;
+    return st;
+}
+
+static int scaled_shape(double t, double x[2], double dx[2], double ddx[2], void *user)
+{
+    const canopy_solver *S = user;
+    int st = S->user_shape(t, x, dx, ddx, S->user_shape_data);
+    for (int i = 0; i < 2; i++)
+        x[i] /= S->len, dx[i] /= S->len, ddx[i] /= S->len;
+    return st;
+}
+
+/* The scene in scaled units (see the head of the file). */
+static void scale_scene(canopy_solver *S, canopy_scene *sc)
+{
+    const double l = S->len, E = S->stiff;
+    sc->a *= l, sc->c /= l; /* parabola r = a z^2 + b z + c (b is a slope); ellipse semi-axis c */
+    sc->R /= l, sc->z0 /= l, sc->height /= l, sc->L /= l;
+    for (size_t i = 0; i < sc->shape_table.n; i++)
+        sc->shape_table.x[i] /= l, sc->shape_table.y[i] /= l;
+    if (sc->shape_type == SHAPE_USER) {
+        S->user_shape = sc->shape_fn, S->user_shape_data = sc->shape_user;
+        sc->shape_fn = scaled_shape, sc->shape_user = S;
+    }
+    sc->Eh /= E, sc->N_cr /= E, sc->Es_h /= E, sc->Etheta_h /= E, sc->C_h /= E;
+    sc->P /= E * l;
+    if (sc->model == MAT_USER) {
+        S->user_law = sc->law;
+        sc->law.taut = scaled_taut, sc->law.wrinkled = scaled_wrinkled;
+        sc->law.modulus = sc->law.modulus / E, sc->law.user = S;
+    }
+}
+
+void unscale_result(const canopy_solver *S, canopy_result *r)
+{
+    const double l = S->len, E = S->stiff;
+    r->load *= E * l, r->reaction *= E * l;
+    r->pressure *= E / l;
+    for (int i = 0; i < r->nzones; i++)
+        r->zones[i][0] *= l, r->zones[i][1] *= l;
+    r->max_Ns *= E, r->max_Ntheta *= E, r->min_wrinkle_margin *= E;
+    r->s_min_margin *= l, r->top_height *= l, r->meridian_length *= l;
+    r->apex_curvature /= l;
+}
+
+void unscale_profile(const canopy_solver *S, canopy_profile *p)
+{
+    const double l = S->len, E = S->stiff;
+    for (size_t i = 0; i < p->count; i++) {
+        p->s[i] *= l, p->z[i] *= l, p->r[i] *= l, p->zbar[i] *= l, p->rbar[i] *= l;
+        p->Ns[i] *= E, p->Ntheta[i] *= E;
+    }
+}
+
+/* ---- set-up ---------------------------------------------------------------------- */
+
+/* The mean of the pressure shape f weighted by the projected area of the
+   undeformed meridian, int f d(r^2) / (r0^2 - rE^2): with it the small-strain
+   pressure is right for any pressure table. */
+static double mean_pressure_shape(const canopy_solver *S)
+{
+    if (S->pr.dist == PRES_UNIFORM) return 1.0;
+    const int n = 2000;
+    double acc = 0.0, rprev = S->r0;
+    for (int i = 1; i <= n; i++) {
+        double r;
+        geometry_eval(&S->geo, geometry_t_at(&S->geo, S->geo.S * i / n), NULL, &r, NULL, NULL, NULL,
+                      NULL);
+        acc += pressure_shape(&S->pr, (i - 0.5) / n) * (rprev * rprev - r * r);
+        rprev = r;
+    }
+    return acc / (S->r0 * S->r0 - S->geo.rE * S->geo.rE);
+}
+
+canopy_solver *canopy_solver_alloc(canopy_scene *scene)
+{
+    if (canopy_scene_validate(scene) != CANOPY_SUCCESS) return NULL;
+    canopy_solver *S = calloc(1, sizeof *S);
+    if (!S || !(S->scene = canopy_scene_clone(scene)) || !(S->scaled = canopy_scene_clone(scene)) ||
+        !(S->sh = shooter_alloc()) || !(S->hist = history_alloc())) {
+        canopy_solver_free(S);
+        set_error(scene->errmsg, CANOPY_ENOMEM, "out of memory");
+        return NULL;
+    }
+    material m;
+    material_init(&m, scene);
+    S->len = scene->L, S->stiff = m.law.modulus;
+    scale_scene(S, S->scaled);
+    S->set = scene->solver;
+    S->L = S->scaled->L;
+    S->limit_load = NAN;
+    int st = geometry_init(&S->geo, S->scaled, scene->errmsg);
+    if (st != CANOPY_SUCCESS) goto fail;
+    geometry_eval(&S->geo, S->geo.t0, NULL, &S->r0, NULL, NULL, NULL, NULL);
+    S->apex = S->geo.rE == 0.0;
+    if (S->apex && S->set.method != METHOD_MARCH) {
+        /* the equibiaxial apex needs a smooth pole and an isotropic law */
+        const char *why = NULL;
+        if (scene->shape_type != SHAPE_ELLIPSE)
+            why = "[shape] r(Z) = 0: a canopy without a hole needs type = ellipse with height = "
+                  "z0 + c (a smooth apex)";
+        else if (!isnan(scene->Es_h) &&
+                 (scene->Es_h != scene->Etheta_h || scene->nu_s != scene->nu_theta))
+            why = "[material] an orthotropic canopy without a hole is not supported (the apex "
+                  "stress is singular)";
+        if (why) {
+            set_error(scene->errmsg, CANOPY_EUNSUPPORTED, "%s", why);
+            goto fail;
+        }
+    }
+    material_init(&S->mat, S->scaled);
+    if (pressure_init(&S->pr, S->scaled, scene->errmsg) != CANOPY_SUCCESS) goto fail;
+    S->fmean = mean_pressure_shape(S);
+    if (!(S->mer = meridian_alloc(&S->geo, &S->mat, &S->pr, &S->set, scene->errmsg))) goto fail;
+    return S;
+fail:
+    canopy_solver_free(S);
+    return NULL;
+}
+
+void canopy_solver_free(canopy_solver *S)
+{
+    if (!S) return;
+    solution_free(&S->sol);
+    solution_free(&S->ring);
+    shooter_free(S->sh);
+    history_free(S->hist);
+    march_free(S);
+    meridian_free(S->mer);
+    pressure_free(&S->pr);
+    geometry_free(&S->geo);
+    canopy_scene_free(S->scene);
+    canopy_scene_free(S->scaled);
+    free(S);
+}
+
+const char *canopy_solver_errmsg(const canopy_solver *S)
+{
+    return S ? S->errmsg : "";
+}
+
+double canopy_solver_limit_load(const canopy_solver *S)
+{
+    return S && isfinite(S->limit_load) ? S->limit_load * S->stiff * S->len : NAN;
+}
+
+static void drop_solution(canopy_solver *S)
+{
+    S->have_solution = 0;
+    solution_free(&S->sol);
+    solution_free(&S->ring);
+    history_clear(S->hist);
+}
+
+void canopy_solver_reset(canopy_solver *S)
+{
+    drop_solution(S);
+    march_free(S);
+}
+
+/* ---- the canopy without a hole ---------------------------------------------------- */
+
+/* The apex layout from the meridian of the same canopy with a small hole:
+   nodes from Q down to C at equal growth of the guess, node states from the
+   guess (the hole canopy up to its ring, the apex cap above). */
+static void apex_guess(const canopy_solver *S, const canopy_profile *hp, double la, double p,
+                       double s, double *y)
+{
+    size_t m = hp->count, i = 0;
+    if (s >= hp->s[m - 1] && apex_state(S, la, p, s, y, NULL, NULL) == 0) return;
+    while (i + 2 < m && hp->s[i + 1] < s)
+        i++;
+    double w = fmin(fmax((s - hp->s[i]) / fmax(hp->s[i + 1] - hp->s[i], 1e-300), 0.0), 1.0);
+#define LERP(col) (hp->col[i] + w * (hp->col[i + 1] - hp->col[i]))
+    y[Y_RB] = LERP(rbar);
+    y[Y_ZB] = 0.0;
+    y[Y_PHB] = LERP(phibar);
+    y[Y_F] = LERP(r) * LERP(Ns);
+#undef LERP
+}
+
+static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, double la, double p,
+                       solution *sol)
+{
+    double sQ = apex_handover(S, la, p), y[NY];
+    /* a layout through the guess's own nodes: one segment per growth budget */
+    enum { M = 2001 };
+    double *cum = malloc(M * sizeof *cum), *sg = malloc(M * sizeof *sg), kprev = 0.0;
+    if (!cum || !sg) {
+        free(cum), free(sg);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    for (size_t i = 0; i < M; i++) {
+        sg[i] = sQ * (double)i / (M - 1);
+        apex_guess(S, hp, la, p, sg[i], y);
+        double k = sqrt(1.0 / (fmax(y[Y_F], 1e-300) * S->r0));
+        cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
+        kprev = k;
+    }
+    int n = shoot_segments_for(S, cum[M - 1], 0.5 * S->set.growth_budget);
+    if (n < 4) n = 4;
+    if (solution_alloc(sol, BC_APEX, n) != 0) {
+        free(cum), free(sg);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    sol->P = P;
+    sol->s[0] = sQ, sol->s[n] = 0.0;
+    sol->u[0] = la, sol->u[1] = p;
+    size_t i = 0;
+    for (int k = n - 1; k >= 1; k--) { /* increasing s */
+        double target = cum[M - 1] * (n - k) / n;
+        while (i + 2 < M && cum[i + 1] < target)
+            i++;
+        double w = fmin(fmax((target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300), 0.0), 1.0);
+        sol->s[k] = sg[i] + w * (sg[i + 1] - sg[i]);
+        apex_guess(S, hp, la, p, sol->s[k], y);
+        double *b = sol->u + solution_block(k);
+        b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F], b[3] = p;
+    }
+    free(cum), free(sg);
+    return CANOPY_SUCCESS;
+}
+
+/* Cold start without a hole (formulation.md section 5): the canopy with a
+   small hole at the same load, solved cold, is the guess for multiple
+   shooting from the apex down. */
+static int apex_cold(canopy_solver *S, double P)
+{
+    canopy_scene *hs = canopy_scene_clone(S->scaled);
+    if (!hs) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    hs->height = hs->z0 + hs->c * (1.0 - HOLE_FRACTION);
+    hs->P = P;
+    hs->solver.method = METHOD_AUTO;
+    hs->solver.direction = SHOOT_SKIRT;
+    canopy_solver *H = canopy_solver_alloc(hs);
+    canopy_result hr;
+    canopy_profile *hp = NULL;
+    solution g = {0};
+    int st;
+    if (!H) {
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hs));
+        goto done;
+    }
+    st = canopy_solve(H, P, &hr);
+    if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
+    if (st != CANOPY_SUCCESS || !hp) {
+        st = set_error(S->errmsg, st != CANOPY_SUCCESS ? st : CANOPY_ENOMEM,
+                       "apex start: the canopy with a small hole failed: %s",
+                       canopy_solver_errmsg(H));
+        goto done;
+    }
+    /* the small-load balance P = pi p (rb0^2 - rE^2) without the hole gives
+       p; the stretch at the ring approximates lambda_a */
+    double rb0 = hp->rbar[0], rEh = hp->rbar[hp->count - 1];
+    double la = hp->lambda_s[hp->count - 1];
+    double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
+    st = apex_layout(S, hp, P, la, p, &g);
+    if (st != CANOPY_SUCCESS) goto done;
+    drop_solution(S);
+    st = continuation_hold(S, &g);
+done:
+    solution_free(&g);
+    canopy_profile_free(hp);
+    canopy_solver_free(H);
+    canopy_scene_free(hs);
+    return st;
+}
+
+/* A cold start without a hole at P, else from the nearest load above (in
+   factors of 4) where it succeeds, by continuation. */
+static int apex_start(canopy_solver *S, double P)
+{
+    int st = apex_cold(S, P);
+    if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
+    char first[ERRMSG_LEN];
+    snprintf(first, sizeof first, "%s", S->errmsg);
+    for (int k = 1; k <= 8; k++) {
+        if (apex_cold(S, P * pow(4.0, k)) != CANOPY_SUCCESS) continue;
+        st = continuation_reach(S, P);
+        if (st == CANOPY_SUCCESS) return st;
+        break;
+    }
+    drop_solution(S);
+    return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
+}
+
+/* ---- solving -------------------------------------------------------------------- */
+
+/* solver.direction = ring: the held root shot again from the ring down, on
+   the same nodes in reverse, from F_E and p0 of the held root. */
+static int shoot_ring_down(canopy_solver *S)
+{
+    const solution *sol = &S->sol;
+    int n = sol->nseg;
+    solution_free(&S->ring);
+    if (solution_alloc(&S->ring, BC_RING, n) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    for (int k = 0; k <= n; k++)
+        S->ring.s[k] = sol->s[n - k];
+    double yE[NY];
+    int st = solution_sample(S, sol, NULL, 0, NULL, NULL, yE, S->errmsg);
+    if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->ring, S->errmsg);
+    if (st == CANOPY_SUCCESS) {
+        int iters;
+        S->ring.u[0] = yE[Y_F];
+        st = shoot_solve(S, S->sh, &S->ring, -1, S->set.max_iterations, NULL, &iters, S->errmsg);
+        S->newton_iterations += iters;
+    }
+    if (st != CANOPY_SUCCESS) solution_free(&S->ring);
+    return st;
+}
+
+/* The held root at P, post-processed into res and checked. */
+static int settle(canopy_solver *S, canopy_result *res)
+{
+    solution_free(&S->ring);
+    if (S->set.direction == SHOOT_RING && !S->apex) {
+        int st = shoot_ring_down(S);
+        if (st != CANOPY_SUCCESS) return st;
+    }
+    memset(res, 0, sizeof *res);
+    int st = solution_results(S, res);
+    double tol = fmax(RESULT_RESIDUAL_RTOL * S->set.rtol, 1e-9);
+    if (st == CANOPY_SUCCESS && !(res->residual_norm <= tol))
+        st = set_error(S->errmsg, CANOPY_ENOCONV,
+                       "the converged unknowns leave a residual of %.3g at the end of the "
+                       "meridian (accepted: %.3g)",
+                       res->residual_norm, tol);
+    return st;
+}
+
+static double cpu_now(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+int canopy_solve(canopy_solver *S, double P, canopy_result *res)
+{
+    if (!(P > 0.0) || !isfinite(P))
+        return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
+    double t0 = cpu_now(), Ps = P / (S->stiff * S->len);
+    meridian_reset_stats(S->mer);
+    S->newton_iterations = 0;
+    S->errmsg[0] = S->shot_err[0] = 0;
+    int st;
+    if (S->set.method == METHOD_MARCH) {
+        st = march_solve(S, Ps, res);
+        if (st == CANOPY_SUCCESS)
+            unscale_result(S, res);
+        else {
+            char msg[ERRMSG_LEN];
+            snprintf(msg, sizeof msg, "%s", S->errmsg);
+            set_error(S->errmsg, st, "%s", msg);
+        }
+        return st;
+    }
+    if (!S->have_solution && S->apex)
+        st = apex_start(S, Ps);
+    else
+        st = continuation_reach(S, Ps);
+    if (st == CANOPY_SUCCESS) st = settle(S, res);
+    /* a warm start that fails may still succeed cold */
+    if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && S->have_solution && st != CANOPY_ENOMEM) {
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg);
+        drop_solution(S);
+        st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps);
+        if (st == CANOPY_SUCCESS) st = settle(S, res);
+        if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
+    }
+    if (st != CANOPY_SUCCESS) {
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg);
+        if (st == CANOPY_ELIMIT) {
+            set_error(S->errmsg, st, "P = %g exceeds the limit load %.10g of this canopy", P,
+                      canopy_solver_limit_load(S));
+        } else {
+            drop_solution(S);
+            set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
+        }
+        return st;
+    }
+    unscale_result(S, res);
+    meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
+    res->newton_iterations = S->newton_iterations;
+    res->cpu_seconds = cpu_now() - t0;
+    return CANOPY_SUCCESS;
+}
+
+int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result *res, int *status,
+                 canopy_progress_fn progress, void *user)
+{
+    int first = CANOPY_SUCCESS;
+    for (size_t i = 0; i < n; i++) {
+        canopy_result r;
+        int st = canopy_solve(S, loads[i], &r);
+        if (st != CANOPY_SUCCESS) {
+            memset(&r, 0, sizeof r);
+            r.load = loads[i];
+            if (first == CANOPY_SUCCESS) first = st;
+        }
+        if (res) res[i] = r;
+        if (status) status[i] = st;
+        if (progress && progress(i, n, loads[i], st, &r, user)) break;
+    }
+    return first;
+}
+
+/* ---- the ring reaction (Fig. 3) ---------------------------------------------------- */
+
+typedef struct {
+    canopy_solver *S;
+    double P, p;
+} reaction_sys;
+
+static int shot_end(canopy_solver *S, double P, double lt0, double p, double *yE, int sens)
+{
+    double y0[NY];
+    if (skirt_state(S, P, lt0, y0, NULL) != 0)
+        return set_error(S->shot_err, CANOPY_EINTEGRATE,
+                         "lambda_theta0 = %.6g puts the skirt outside the cords (rbar0 >= L)", lt0);
+    return meridian_segment(S->mer, p, 0.0, S->geo.S, y0, yE, sens, NULL, 0, NULL, NULL,
+                            S->shot_err);
+}
+
+static int system_reaction(void *user, const double *u, double *f, double *jac)
+{
+    reaction_sys *r = user;
+    canopy_solver *S = r->S;
+    double yE[NYS], dy0[3], y0[NY];
+    int st = shot_end(S, r->P, u[0], r->p, yE, jac != NULL);
+    if (st != CANOPY_SUCCESS) return st;
+    f[0] = yE[Y_RB] / S->geo.rE - 1.0;
+    if (jac) {
+        skirt_state(S, r->P, u[0], y0, dy0);
+        const double *Phi = yE + Y_PHI;
+        jac[0] = (Phi[0] * dy0[0] + Phi[1] * dy0[1] + Phi[2] * dy0[2]) / S->geo.rE;
+    }
+    return CANOPY_SUCCESS;
+}
+
+int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_theta0,
+                    double *reaction)
+{
+    if (!(P > 0.0) || !isfinite(P) || !(p_trial > 0.0) || !isfinite(p_trial))
+        return set_error(S->errmsg, CANOPY_EINVAL,
+                         "load P = %g and trial pressure %g must be positive and finite", P,
+                         p_trial);
+    S->errmsg[0] = S->shot_err[0] = 0;
+    reaction_sys r = {S, P / (S->stiff * S->len), p_trial * S->len / S->stiff};
+    double u, scale = 1.0, fnorm, yE[NYS];
+    int iters;
+    newton *nw = newton_alloc(1, -1, -1, S->errmsg);
+    int st = nw ? continuation_bracket(S, r.P, r.p, &u, NULL) : CANOPY_ESUNDIALS;
+    if (st == CANOPY_SUCCESS)
+        st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
+                          newton_steptol(S), S->set.stall_ftol, S->set.max_iterations, &iters,
+                          &fnorm, S->errmsg);
+    newton_free(nw);
+    /* the trajectory Newton converged on (with sensitivities in the error
+       control) */
+    if (st == CANOPY_SUCCESS) st = shot_end(S, r.P, u, r.p, yE, 1);
+    if (st != CANOPY_SUCCESS) {
+        char msg[ERRMSG_LEN];
+        snprintf(msg, sizeof msg, "%s", S->errmsg[0] ? S->errmsg : S->shot_err);
+        return set_error(S->errmsg, st, "no lambda_theta0 at P = %g, trial pressure %g: %s", P,
+                         p_trial, msg);
+    }
+    *lambda_theta0 = u;
+    *reaction = 2.0 * M_PI * yE[Y_F] * sin(yE[Y_PHB]) * S->stiff * S->len;
+    return CANOPY_SUCCESS;
+}
