@@ -44,7 +44,7 @@ endif()
 
 set(CANOPY_SOURCES
   src/error.c src/geometry.c src/material.c src/pressure.c src/scene.c
-  src/meridian.c src/newton.c src/shoot.c src/multiple.c src/apex.c src/profile.c src/march.c src/critical.c src/vector.c)
+  src/meridian.c src/newton.c src/shoot.c src/multiple.c src/apex.c src/profile.c src/march.c src/critical.c src/vector.c src/verify.c)
 
 function(canopy_library name type)
   add_library(${name} ${type} ${CANOPY_SOURCES})

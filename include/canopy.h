@@ -254,6 +254,49 @@ int canopy_critical(canopy_solver *solver, double P_from, double P_to, canopy_cr
    solver.method = march. */
 int canopy_wrinkle_margin(canopy_solver *solver, double *margin, double *s);
 
+/* ------------------------------------------------------------------------ */
+/* A-posteriori check of a solution                                          */
+
+/* Profile points at which canopy_verify checks a solution. */
+#define CANOPY_VERIFY_POINTS 501
+
+/* What canopy_verify_detail measured. The mismatches are relative: rbar and
+   zbar to the largest undeformed radius, phibar absolute, F = r N_s to its
+   largest magnitude along the profile. */
+typedef struct {
+    double defect;     /* max(ode_defect, end_defect) */
+    double ode_defect; /* largest mismatch of a re-integrated profile interval */
+    double s;          /* start of the interval where ode_defect is attained */
+    int component;     /* there: 0 rbar, 1 zbar, 2 phibar, 3 F */
+    double end_defect; /* largest end-condition residual: at C phibar = beta + pi/2
+                          with sin(beta) = rbar/L; at E lambda_theta = 1 and R / P = 0
+                          (with a hole) or rbar = phibar = 0 (apex) */
+    double load;       /* P = 2 pi F sin(phibar) at C, from the profile */
+    double pressure;   /* p (p0) from the axial balance of the profile */
+    size_t intervals;  /* profile intervals re-integrated */
+    size_t failed;     /* of which the integration broke down (ode_defect = inf) */
+    char message[256]; /* the first such breakdown ("" if none) */
+} canopy_verify_info;
+
+/* Checks the solution the solver holds a posteriori, independently of the
+   method that found it: samples it with canopy_solver_profile at
+   CANOPY_VERIFY_POINTS points, re-integrates the meridian equations over
+   every profile interval from the profile's state at its start, with models
+   of its own built from the solver's scene and a tolerance a hundred times
+   tighter than solver.rtol (at most 1e-13), and compares the end state with
+   the profile's. Intervals ending at an apex (r = 0) are skipped. *defect
+   receives the largest relative mismatch of any interval and component, or
+   of the end conditions (see canopy_verify_info); a sound solution has
+   defect of order rtol, and canopy solve --verify rejects defect > 100 rtol.
+   canopy_solve does not call it. Returns CANOPY_SUCCESS (a breakdown of the
+   re-integration makes the defect infinite), CANOPY_EINVAL without a
+   solution (canopy_solver_errmsg says why), CANOPY_ENOMEM or
+   CANOPY_ESUNDIALS. Does not change the held solution. */
+int canopy_verify(canopy_solver *solver, double *defect);
+
+/* canopy_verify on n >= 2 profile points, with everything it measured. */
+int canopy_verify_detail(canopy_solver *solver, size_t n, canopy_verify_info *info);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,222 @@
+/*
+ * A-posteriori check of a solution (canopy_verify): is the profile the
+ * solver reports a solution of the boundary-value problem of
+ * formulation.md section 1?
+ *
+ * The check uses nothing of the method that found the solution, only its
+ * profile (canopy_solver_profile) and the user's scene (S->scene), from which
+ * it builds its own geometry, material, pressure and meridian integrator.
+ * With the state (rbar, zbar, phibar, F = r N_s) of the profile at s_i it
+ * integrates (2), (7), (8), (11) and d F/ds = -N_theta cos(phibar) to
+ * s_{i+1}, with a tolerance a hundred times tighter than the solver's, and
+ * compares the end with the profile's state at s_{i+1}. A profile whose
+ * intervals all agree is a trajectory of the ODE; the end conditions
+ * (17)-(18) at C and lambda_theta(E) = 1, R = 0 at E (or a regular apex)
+ * then make it a solution.
+ *
+ * The pressure magnitude p0 is not part of the profile. It follows from the
+ * axial balance d(2 pi F sin phibar)/ds = -2 pi p0 f(s/S) rbar (-d rbar/ds),
+ * integrated over the meridian:
+ *
+ *   P - R = 2 pi p0 J,  J = int_0^S f(s/S) rbar lambda_s cos(phibar) ds,
+ *
+ * which for uniform pressure is J = (rbar_C^2 - rbar_E^2) / 2 exactly
+ * (formulation.md section 4, identity 1) and otherwise is evaluated by
+ * piecewise quadratic quadrature on the profile, zone by zone.
+ */
+#include "canopy_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The re-integration is this much tighter than solver.rtol, but no tighter
+   than RTOL_FLOOR (CVODE's own limit in double precision). */
+#define RTOL_FACTOR 1e-2
+#define RTOL_FLOOR 1e-13
+/* Absolute tolerance per unit of the smallest state scale. */
+#define ATOL_FACTOR 1e-1
+
+static const char *const component_names[NY] = {"rbar", "zbar", "phibar", "F"};
+
+/* The integral of the samples g at the points s[lo..hi] (increasing, hi > lo)
+   by quadratic interpolation through consecutive triples, the last interval
+   of an even number of them from the last triple. */
+static double quadrature(const double *s, const double *g, size_t lo, size_t hi)
+{
+    if (hi == lo + 1) return 0.5 * (s[hi] - s[lo]) * (g[lo] + g[hi]);
+    double sum = 0.0;
+    size_t i = lo;
+    for (; i + 2 <= hi; i += 2) {
+        /* int over [s0, s2] of the parabola through the three points */
+        double h0 = s[i + 1] - s[i], h1 = s[i + 2] - s[i + 1], H = h0 + h1;
+        sum += H / 6.0 *
+               ((2.0 - h1 / h0) * g[i] + H * H / (h0 * h1) * g[i + 1] + (2.0 - h0 / h1) * g[i + 2]);
+    }
+    if (i < hi) {
+        /* [s_{hi-1}, s_hi] of the parabola through s_{hi-2}, s_{hi-1}, s_hi */
+        double a = s[hi - 2], b = s[hi - 1], c = s[hi], ha = b - a, hb = c - b;
+        double wa = -hb * hb * hb / (6.0 * ha * (ha + hb));
+        double wb = hb * (3.0 * ha + hb) / (6.0 * ha);
+        double wc = hb * (3.0 * ha + 2.0 * hb) / (6.0 * (ha + hb));
+        sum += wa * g[hi - 2] + wb * g[hi - 1] + wc * g[hi];
+    }
+    return sum;
+}
+
+/* J of the header comment from the profile: each zone (runs of distinct s
+   between the doubled interface points) separately, where the integrand is
+   smooth. */
+static double pressure_integral(const canopy_profile *p, const pressure *pr, double S, double *g)
+{
+    size_t n = p->count;
+    for (size_t i = 0; i < n; i++)
+        g[i] = pressure_shape(pr, p->s[i] / S) * p->rbar[i] * p->lambda_s[i] * cos(p->phibar[i]);
+    double J = 0.0;
+    size_t lo = 0;
+    for (size_t i = 1; i <= n; i++) {
+        if (i < n && p->s[i] > p->s[i - 1]) continue;
+        if (i - 1 > lo) J += quadrature(p->s, g, lo, i - 1);
+        lo = i;
+    }
+    return J;
+}
+
+/* The profile's state at point i. */
+static void state_at(const canopy_profile *p, size_t i, double *y)
+{
+    y[Y_RB] = p->rbar[i];
+    y[Y_ZB] = p->zbar[i];
+    y[Y_PHB] = p->phibar[i];
+    y[Y_F] = p->r[i] * p->Ns[i];
+}
+
+/* The end conditions of the profile, each relative to its scale. */
+static double end_residual(const canopy_profile *p, const geometry *geo, double L, double rscale)
+{
+    size_t e = p->count - 1;
+    double beta = asin(fmin(1.0, p->rbar[0] / L));
+    double res = fabs(p->phibar[0] - (beta + 0.5 * M_PI));
+    if (geo->rE == 0.0) { /* a regular apex on the axis */
+        res = fmax(res, fabs(p->rbar[e]) / rscale);
+        res = fmax(res, fabs(p->phibar[e]));
+    } else {
+        double P = 2.0 * M_PI * p->r[0] * p->Ns[0] * sin(p->phibar[0]);
+        double R = 2.0 * M_PI * p->r[e] * p->Ns[e] * sin(p->phibar[e]);
+        res = fmax(res, fabs(p->rbar[e] - geo->rE) / rscale);
+        res = fmax(res, fabs(R) / P);
+    }
+    return res;
+}
+
+static int check(const canopy_solver *S, const canopy_profile *p, canopy_verify_info *info,
+                 geometry *geo, material *mat, pressure *pr, meridian **mer, double *g, char *err)
+{
+    const canopy_scene *sc = S->scene;
+    int st = geometry_init(geo, sc, err);
+    if (st != CANOPY_SUCCESS) return st;
+    material_init(mat, sc);
+    if ((st = pressure_init(pr, sc, err)) != CANOPY_SUCCESS) return st;
+
+    size_t n = p->count;
+    double rscale = 0.0, Fscale = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double r;
+        geometry_eval(geo, geometry_t_at(geo, p->s[i]), NULL, &r, NULL, NULL, NULL, NULL);
+        rscale = fmax(rscale, fabs(r));
+        Fscale = fmax(Fscale, fabs(p->r[i] * p->Ns[i]));
+    }
+    if (!(rscale > 0.0) || !(Fscale > 0.0) || !isfinite(Fscale)) {
+        info->defect = info->ode_defect = info->end_defect = HUGE_VAL;
+        snprintf(info->message, sizeof info->message, "the profile has no meridional force");
+        return CANOPY_SUCCESS;
+    }
+    const double scale[NY] = {rscale, rscale, 1.0, Fscale};
+
+    solver_settings set = sc->solver;
+    set.rtol = fmax(RTOL_FACTOR * sc->solver.rtol, RTOL_FLOOR);
+    set.atol = ATOL_FACTOR * set.rtol * fmin(fmin(rscale, Fscale), 1.0);
+    if (!(*mer = meridian_alloc(geo, mat, pr, &set, err))) return CANOPY_ESUNDIALS;
+
+    /* P and p0 from the profile (header comment) */
+    size_t e = n - 1;
+    info->load = 2.0 * M_PI * p->r[0] * p->Ns[0] * sin(p->phibar[0]);
+    double R = geo->rE == 0.0 ? 0.0 : 2.0 * M_PI * p->r[e] * p->Ns[e] * sin(p->phibar[e]);
+    double J = pr->dist == PRES_UNIFORM ? 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e])
+                                        : pressure_integral(p, pr, geo->S, g);
+    info->pressure = (info->load - R) / (2.0 * M_PI * J);
+    info->end_defect = end_residual(p, geo, sc->L, rscale);
+
+    double y0[NY], y1[NY], yout[NYS];
+    for (size_t i = 0; i + 1 < n; i++) {
+        if (!(p->s[i + 1] > p->s[i])) continue;                 /* an interface, written twice */
+        if (!(p->r[i] > 0.0) || !(p->r[i + 1] > 0.0)) continue; /* the apex */
+        state_at(p, i, y0);
+        state_at(p, i + 1, y1);
+        info->intervals++;
+        char why[ERRMSG_LEN];
+        st = meridian_segment(*mer, info->pressure, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0,
+                              NULL, NULL, why);
+        if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) return set_error(err, st, "%s", why);
+        if (st != CANOPY_SUCCESS) {
+            if (info->failed++ == 0)
+                snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s",
+                         p->s[i], p->s[i + 1], why);
+            info->ode_defect = HUGE_VAL;
+            info->s = p->s[i];
+            continue;
+        }
+        for (int k = 0; k < NY; k++) {
+            double d = fabs(yout[k] - y1[k]) / scale[k];
+            if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
+                info->ode_defect = isnan(d) ? HUGE_VAL : d;
+                info->s = p->s[i];
+                info->component = k;
+            }
+        }
+    }
+    info->defect = fmax(info->ode_defect, info->end_defect);
+    return CANOPY_SUCCESS;
+}
+
+int canopy_verify_detail(canopy_solver *S, size_t n, canopy_verify_info *info)
+{
+    if (!S || !info) return CANOPY_EINVAL;
+    memset(info, 0, sizeof *info);
+    info->defect = info->ode_defect = info->end_defect = HUGE_VAL;
+    canopy_profile *p = canopy_solver_profile(S, n);
+    if (!p) return CANOPY_EINVAL;
+    info->defect = info->ode_defect = info->end_defect = 0.0;
+
+    geometry geo;
+    material mat;
+    pressure pr;
+    meridian *mer = NULL;
+    memset(&geo, 0, sizeof geo);
+    memset(&pr, 0, sizeof pr);
+    double *g = malloc(p->count * sizeof *g);
+    char err[ERRMSG_LEN] = "";
+    int st = g ? check(S, p, info, &geo, &mat, &pr, &mer, g, err) : CANOPY_ENOMEM;
+    if (st != CANOPY_SUCCESS) {
+        info->defect = info->ode_defect = info->end_defect = HUGE_VAL;
+        snprintf(info->message, sizeof info->message, "%s", err[0] ? err : "out of memory");
+    } else if (info->failed == 0 && info->intervals > 0) {
+        snprintf(info->message, sizeof info->message, "largest mismatch in %s at s = %.9g",
+                 component_names[info->component], info->s);
+    }
+    meridian_free(mer);
+    pressure_free(&pr);
+    geometry_free(&geo);
+    free(g);
+    canopy_profile_free(p);
+    return st;
+}
+
+int canopy_verify(canopy_solver *S, double *defect)
+{
+    if (!defect) return CANOPY_EINVAL;
+    canopy_verify_info info;
+    int st = canopy_verify_detail(S, CANOPY_VERIFY_POINTS, &info);
+    *defect = info.defect;
+    return st;
+}
