@@ -287,12 +287,17 @@ typedef struct {
    the profile's. Intervals ending at an apex (r = 0) are skipped. *defect
    receives the largest relative mismatch of any interval and component, or
    of the end conditions (see canopy_verify_info); a sound solution has
-   defect of order rtol, and canopy solve --verify rejects defect > 100 rtol.
+   defect of order rtol, and canopy solve --verify rejects defect > canopy_verify_bound.
    canopy_solve does not call it. Returns CANOPY_SUCCESS (a breakdown of the
    re-integration makes the defect infinite), CANOPY_EINVAL without a
    solution (canopy_solver_errmsg says why), CANOPY_ENOMEM or
    CANOPY_ESUNDIALS. Does not change the held solution. */
 int canopy_verify(canopy_solver *solver, double *defect);
+
+/* The largest defect canopy solve --verify accepts: CANOPY_VERIFY_FACTOR
+   times the solver's solver.rtol. */
+#define CANOPY_VERIFY_FACTOR 100.0
+double canopy_verify_bound(const canopy_solver *solver);
 
 /* canopy_verify on n >= 2 profile points, with everything it measured. */
 int canopy_verify_detail(canopy_solver *solver, size_t n, canopy_verify_info *info);

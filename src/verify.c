@@ -39,6 +39,17 @@
 
 static const char *const component_names[NY] = {"rbar", "zbar", "phibar", "F"};
 
+/* The integral over [s_{hi-1}, s_hi] of the parabola through the samples at
+   s_{hi-2}, s_{hi-1}, s_hi. */
+static double last_interval(const double *s, const double *g, size_t hi)
+{
+    double ha = s[hi - 1] - s[hi - 2], hb = s[hi] - s[hi - 1];
+    double wa = -hb * hb * hb / (6.0 * ha * (ha + hb));
+    double wb = hb * (3.0 * ha + hb) / (6.0 * ha);
+    double wc = hb * (3.0 * ha + 2.0 * hb) / (6.0 * (ha + hb));
+    return wa * g[hi - 2] + wb * g[hi - 1] + wc * g[hi];
+}
+
 /* The integral of the samples g at the points s[lo..hi] (increasing, hi > lo)
    by quadratic interpolation through consecutive triples, the last interval
    of an even number of them from the last triple. */
@@ -53,14 +64,7 @@ static double quadrature(const double *s, const double *g, size_t lo, size_t hi)
         sum += H / 6.0 *
                ((2.0 - h1 / h0) * g[i] + H * H / (h0 * h1) * g[i + 1] + (2.0 - h0 / h1) * g[i + 2]);
     }
-    if (i < hi) {
-        /* [s_{hi-1}, s_hi] of the parabola through s_{hi-2}, s_{hi-1}, s_hi */
-        double a = s[hi - 2], b = s[hi - 1], c = s[hi], ha = b - a, hb = c - b;
-        double wa = -hb * hb * hb / (6.0 * ha * (ha + hb));
-        double wb = hb * (3.0 * ha + hb) / (6.0 * ha);
-        double wc = hb * (3.0 * ha + 2.0 * hb) / (6.0 * (ha + hb));
-        sum += wa * g[hi - 2] + wb * g[hi - 1] + wc * g[hi];
-    }
+    if (i < hi) sum += last_interval(s, g, hi);
     return sum;
 }
 
@@ -109,6 +113,59 @@ static double end_residual(const canopy_profile *p, const geometry *geo, double 
     return res;
 }
 
+/* Re-integrates every profile interval with pressure info->pressure and
+   records the largest mismatch in info. With J (not NULL), also integrates
+   the pressure force: J receives the sum over the intervals of
+   -Delta(F sin phibar) / p0, the intervals not integrated (the apex)
+   contributing their share of the quadrature on the samples g. */
+static int pass(const canopy_profile *p, meridian *mer, canopy_verify_info *info,
+                const double *scale, const double *g, double *J)
+{
+    size_t n = p->count;
+    double y0[NY], y1[NY], yout[NYS], sum = 0.0;
+    info->intervals = info->failed = 0;
+    info->ode_defect = 0.0;
+    info->message[0] = '\0';
+    for (size_t i = 0; i + 1 < n; i++) {
+        if (!(p->s[i + 1] > p->s[i])) continue;         /* an interface, written twice */
+        if (!(p->r[i] > 0.0) || !(p->r[i + 1] > 0.0)) { /* the apex */
+            sum += i >= 1 && p->s[i] > p->s[i - 1]
+                       ? last_interval(p->s, g, i + 1)
+                       : 0.5 * (p->s[i + 1] - p->s[i]) * (g[i] + g[i + 1]);
+            continue;
+        }
+        state_at(p, i, y0);
+        state_at(p, i + 1, y1);
+        info->intervals++;
+        char why[ERRMSG_LEN];
+        int st = meridian_segment(mer, info->pressure, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0,
+                                  NULL, NULL, why);
+        if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
+            snprintf(info->message, sizeof info->message, "%.250s", why);
+            return st;
+        }
+        if (st != CANOPY_SUCCESS) {
+            if (info->failed++ == 0)
+                snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s",
+                         p->s[i], p->s[i + 1], why);
+            info->ode_defect = HUGE_VAL;
+            info->s = p->s[i];
+            continue;
+        }
+        sum -= (yout[Y_F] * sin(yout[Y_PHB]) - y0[Y_F] * sin(y0[Y_PHB])) / info->pressure;
+        for (int k = 0; k < NY; k++) {
+            double d = fabs(yout[k] - y1[k]) / scale[k];
+            if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
+                info->ode_defect = isnan(d) ? HUGE_VAL : d;
+                info->s = p->s[i];
+                info->component = k;
+            }
+        }
+    }
+    if (J) *J = sum;
+    return CANOPY_SUCCESS;
+}
+
 static int check(const canopy_solver *S, const canopy_profile *p, canopy_verify_info *info,
                  geometry *geo, material *mat, pressure *pr, meridian **mer, double *g, char *err)
 {
@@ -142,39 +199,24 @@ static int check(const canopy_solver *S, const canopy_profile *p, canopy_verify_
     size_t e = n - 1;
     info->load = 2.0 * M_PI * p->r[0] * p->Ns[0] * sin(p->phibar[0]);
     double R = geo->rE == 0.0 ? 0.0 : 2.0 * M_PI * p->r[e] * p->Ns[e] * sin(p->phibar[e]);
-    double J = pr->dist == PRES_UNIFORM ? 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e])
-                                        : pressure_integral(p, pr, geo->S, g);
-    info->pressure = (info->load - R) / (2.0 * M_PI * J);
     info->end_defect = end_residual(p, geo, sc->L, rscale);
-
-    double y0[NY], y1[NY], yout[NYS];
-    for (size_t i = 0; i + 1 < n; i++) {
-        if (!(p->s[i + 1] > p->s[i])) continue;                 /* an interface, written twice */
-        if (!(p->r[i] > 0.0) || !(p->r[i + 1] > 0.0)) continue; /* the apex */
-        state_at(p, i, y0);
-        state_at(p, i + 1, y1);
-        info->intervals++;
-        char why[ERRMSG_LEN];
-        st = meridian_segment(*mer, info->pressure, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0,
-                              NULL, NULL, why);
-        if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) return set_error(err, st, "%s", why);
-        if (st != CANOPY_SUCCESS) {
-            if (info->failed++ == 0)
-                snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s",
-                         p->s[i], p->s[i + 1], why);
-            info->ode_defect = HUGE_VAL;
-            info->s = p->s[i];
-            continue;
-        }
-        for (int k = 0; k < NY; k++) {
-            double d = fabs(yout[k] - y1[k]) / scale[k];
-            if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
-                info->ode_defect = isnan(d) ? HUGE_VAL : d;
-                info->s = p->s[i];
-                info->component = k;
-            }
+    double J = pressure_integral(p, pr, geo->S, g);
+    if (pr->dist == PRES_UNIFORM) {
+        J = 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e]);
+        info->pressure = (info->load - R) / (2.0 * M_PI * J);
+        st = pass(p, *mer, info, scale, g, NULL);
+    } else {
+        /* the quadrature misses boundary layers narrower than the profile's
+           spacing; the re-integrated intervals do not, so a first pass
+           measures J on them and a second one checks with its p0 */
+        info->pressure = (info->load - R) / (2.0 * M_PI * J);
+        st = pass(p, *mer, info, scale, g, &J);
+        if (st == CANOPY_SUCCESS && info->failed == 0) {
+            info->pressure = (info->load - R) / (2.0 * M_PI * J);
+            st = pass(p, *mer, info, scale, g, NULL);
         }
     }
+    if (st != CANOPY_SUCCESS) return set_error(err, st, "%s", info->message);
     info->defect = fmax(info->ode_defect, info->end_defect);
     return CANOPY_SUCCESS;
 }
@@ -219,4 +261,9 @@ int canopy_verify(canopy_solver *S, double *defect)
     int st = canopy_verify_detail(S, CANOPY_VERIFY_POINTS, &info);
     *defect = info.defect;
     return st;
+}
+
+double canopy_verify_bound(const canopy_solver *S)
+{
+    return S ? CANOPY_VERIFY_FACTOR * S->scene->solver.rtol : NAN;
 }

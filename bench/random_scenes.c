@@ -1,0 +1,298 @@
+/*
+ * Random-scene benchmark: for seeds FROM..TO (default 1..500) builds the
+ * random scene of tests/random_scene.c, solves it cold at its load.P with a
+ * fresh solver and default settings, checks the solution a posteriori with
+ * canopy_verify, and classifies each scene:
+ *
+ *   converged      canopy_solve succeeded and defect <= canopy_verify_bound
+ *   defect         canopy_solve succeeded but the defect is larger
+ *   failed         canopy_solve failed (status word and message)
+ *
+ * It prints a summary (counts, percentages per family, failure categories,
+ * CPU time per scene) and one line per scene that did not converge, with
+ * its description: `canopy solve /dev/null --set WORD...` with the words of
+ * the description reproduces it. --markdown FILE writes the same as a
+ * markdown section (docs/hard_cases.md, "Random scenes").
+ *
+ * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--quiet]
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "canopy.h"
+#include "random_scene.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define DESC_LEN 2048
+#define MSG_LEN 512
+#define CATEGORY_LEN 240
+#define MAX_CATEGORIES 64
+#define NFAMILIES 3
+
+enum outcome { OK = 0, DEFECT, FAILED };
+
+typedef struct {
+    unsigned long long seed;
+    int family, outcome, status;
+    double defect, cpu;
+    char desc[DESC_LEN], msg[MSG_LEN];
+} scene_run;
+
+typedef struct {
+    char text[CATEGORY_LEN];
+    int count;
+    unsigned long long example; /* the first seed */
+} category;
+
+static const char *const family_names[NFAMILIES] = {"parabola", "ellipse", "apex"};
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int family_index(const char *name)
+{
+    for (int i = 0; i < NFAMILIES; i++)
+        if (strcmp(name, family_names[i]) == 0) return i;
+    return 0;
+}
+
+/* The message without its "no solution at P = ...: ", with every number
+   replaced by '#' and cut at the first ';' (what follows is the last
+   failed shot, a detail), for grouping. */
+static void category_of(const scene_run *r, char *out, size_t size)
+{
+    size_t k = (size_t)snprintf(out, size, "%s: ", canopy_status_word(r->status));
+    const char *m = r->msg, *prefix = "no solution at P = ";
+    if (strncmp(m, prefix, strlen(prefix)) == 0 && strstr(m, ": ")) m = strstr(m, ": ") + 2;
+    const char *m0 = m;
+    while (*m && *m != ';' && k + 2 < size) {
+        int num_start = isdigit((unsigned char)m[0]) ||
+                        ((m[0] == '-' || m[0] == '.') && isdigit((unsigned char)m[1]));
+        if (num_start && (m == m0 || !isalpha((unsigned char)m[-1]))) {
+            char *end;
+            strtod(m, &end);
+            if (end > m) {
+                out[k++] = '#';
+                m = end;
+                continue;
+            }
+        }
+        out[k++] = *m++;
+    }
+    out[k] = '\0';
+}
+
+static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
+{
+    memset(r, 0, sizeof *r);
+    r->seed = seed;
+    r->family = family_index(random_scene_family(seed));
+    r->defect = NAN;
+    canopy_scene *sc = canopy_scene_alloc();
+    if (!sc) {
+        r->outcome = FAILED, r->status = CANOPY_ENOMEM;
+        snprintf(r->msg, sizeof r->msg, "out of memory");
+        return;
+    }
+    int st = random_scene(seed, sc, r->desc, sizeof r->desc, data_dir);
+    canopy_solver *s = st >= 0 ? canopy_solver_alloc(sc) : NULL;
+    if (!s) {
+        r->outcome = FAILED, r->status = st < 0 ? st : CANOPY_EINVAL;
+        snprintf(r->msg, sizeof r->msg, "scene: %s", canopy_scene_errmsg(sc));
+        canopy_scene_free(sc);
+        return;
+    }
+    canopy_result res;
+    double t0 = cpu_now();
+    st = canopy_solve(s, canopy_scene_load_P(sc), &res);
+    r->cpu = cpu_now() - t0;
+    r->status = st;
+    if (st != CANOPY_SUCCESS) {
+        r->outcome = FAILED;
+        snprintf(r->msg, sizeof r->msg, "%s", canopy_solver_errmsg(s));
+    } else {
+        canopy_verify_info info;
+        int vs = canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info);
+        r->defect = info.defect;
+        double bound = canopy_verify_bound(s);
+        if (vs != CANOPY_SUCCESS || !(info.defect <= bound)) {
+            r->outcome = DEFECT;
+            snprintf(r->msg, sizeof r->msg, "defect %.3g > %.3g (ode %.3g, ends %.3g; %s)",
+                     info.defect, bound, info.ode_defect, info.end_defect, info.message);
+        }
+    }
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double percent(int k, int n)
+{
+    return n ? 100.0 * k / n : 0.0;
+}
+
+/* The report, in plain text or markdown. */
+static void report(FILE *f, int md, const scene_run *runs, int n, const category *cats, int ncat)
+{
+    int count[3] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
+    double *t = malloc((size_t)n * sizeof *t), tsum = 0.0, dmax = 0.0;
+    for (int i = 0; i < n; i++) {
+        count[runs[i].outcome]++;
+        fam_n[runs[i].family]++;
+        fam_ok[runs[i].family] += runs[i].outcome == OK;
+        t[i] = runs[i].cpu;
+        tsum += runs[i].cpu;
+        if (runs[i].outcome == OK) dmax = fmax(dmax, runs[i].defect);
+    }
+    qsort(t, (size_t)n, sizeof *t, cmp_double);
+    double med = n ? (n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2])) : 0.0;
+    double tmax = n ? t[n - 1] : 0.0;
+    free(t);
+    unsigned long long s0 = n ? runs[0].seed : 0, s1 = n ? runs[n - 1].seed : 0;
+
+    if (md) {
+        fprintf(f,
+                "Seeds %llu … %llu (`bench/random_scenes --seeds %llu:%llu`), each solved cold "
+                "at its `load.P` with default settings and checked with `canopy_verify` "
+                "(bound 100 rtol = 1e-6):\n\n",
+                s0, s1, s0, s1);
+        fprintf(f, "| outcome | scenes | share |\n|---|---|---|\n");
+        fprintf(f, "| converged, defect <= 100 rtol | %d | %.1f %% |\n", count[OK],
+                percent(count[OK], n));
+        fprintf(f, "| converged, defect too large | %d | %.1f %% |\n", count[DEFECT],
+                percent(count[DEFECT], n));
+        fprintf(f, "| failed | %d | %.1f %% |\n\n", count[FAILED], percent(count[FAILED], n));
+        fprintf(f, "| family | scenes | converged |\n|---|---|---|\n");
+        for (int k = 0; k < NFAMILIES; k++)
+            fprintf(f, "| %s | %d | %d (%.1f %%) |\n", family_names[k], fam_n[k], fam_ok[k],
+                    percent(fam_ok[k], fam_n[k]));
+        fprintf(f,
+                "\nCPU time per scene: median %.3g s, max %.3g s, total %.3g s. Largest "
+                "defect of a converged scene: %.3g.\n\n",
+                med, tmax, tsum, dmax);
+        if (ncat) {
+            fprintf(f, "| failure (numbers as #) | scenes | first seed |\n|---|---|---|\n");
+            for (int k = 0; k < ncat; k++)
+                fprintf(f, "| %s | %d | %llu |\n", cats[k].text, cats[k].count, cats[k].example);
+            fprintf(f, "\n");
+        }
+        return;
+    }
+    fprintf(f, "random scenes: seeds %llu..%llu, %d scenes\n", s0, s1, n);
+    fprintf(f, "  converged (defect <= 100 rtol)  %4d  %5.1f %%\n", count[OK],
+            percent(count[OK], n));
+    fprintf(f, "  converged, defect too large     %4d  %5.1f %%\n", count[DEFECT],
+            percent(count[DEFECT], n));
+    fprintf(f, "  failed                          %4d  %5.1f %%\n", count[FAILED],
+            percent(count[FAILED], n));
+    for (int k = 0; k < NFAMILIES; k++)
+        fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n", family_names[k], fam_n[k],
+                fam_ok[k], percent(fam_ok[k], fam_n[k]));
+    fprintf(f, "  cpu time per scene: median %.3g s, max %.3g s, total %.3g s\n", med, tmax, tsum);
+    fprintf(f, "  largest defect of a converged scene: %.3g\n", dmax);
+    if (ncat) fprintf(f, "failure categories (numbers as #):\n");
+    for (int k = 0; k < ncat; k++)
+        fprintf(f, "  %4d  %s  (first: seed %llu)\n", cats[k].count, cats[k].text, cats[k].example);
+}
+
+static int cmp_category(const void *a, const void *b)
+{
+    const category *x = a, *y = b;
+    return y->count - x->count;
+}
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] "
+                    "[--quiet]\n");
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    unsigned long long from = 1, to = 500;
+    const char *data_dir = "tests/data", *md_path = NULL;
+    int quiet = 0;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
+            if (sscanf(argv[++i], "%llu:%llu", &from, &to) != 2 || to < from) return usage();
+        } else if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) {
+            data_dir = argv[++i];
+        } else if (strcmp(argv[i], "--markdown") == 0 && i + 1 < argc) {
+            md_path = argv[++i];
+        } else if (strcmp(argv[i], "--quiet") == 0) {
+            quiet = 1;
+        } else if (isdigit((unsigned char)argv[i][0])) {
+            from = 1;
+            to = strtoull(argv[i], NULL, 10);
+            if (to < 1) return usage();
+        } else {
+            return usage();
+        }
+    }
+    int n = (int)(to - from + 1);
+    scene_run *runs = calloc((size_t)n, sizeof *runs);
+    category *cats = calloc(MAX_CATEGORIES, sizeof *cats);
+    if (!runs || !cats) return 5;
+    int ncat = 0;
+    for (int i = 0; i < n; i++) {
+        scene_run *r = &runs[i];
+        run_one(from + (unsigned long long)i, data_dir, r);
+        if (!quiet && isatty(2)) fprintf(stderr, "\rseed %llu (%d/%d)", r->seed, i + 1, n);
+        if (r->outcome == OK) continue;
+        char c[CATEGORY_LEN];
+        if (r->outcome == DEFECT)
+            snprintf(c, sizeof c, "converged, defect too large");
+        else
+            category_of(r, c, sizeof c);
+        int k = 0;
+        while (k < ncat && strcmp(cats[k].text, c) != 0)
+            k++;
+        if (k == ncat && ncat < MAX_CATEGORIES) {
+            snprintf(cats[ncat].text, sizeof cats[ncat].text, "%s", c);
+            cats[ncat++].example = r->seed;
+        }
+        if (k < MAX_CATEGORIES) cats[k].count++;
+    }
+    if (!quiet && isatty(2)) fprintf(stderr, "\r%40s\r", "");
+    qsort(cats, (size_t)ncat, sizeof *cats, cmp_category);
+
+    report(stdout, 0, runs, n, cats, ncat);
+    if (!quiet) {
+        printf("not converged (seed family status: message / scene):\n");
+        for (int i = 0; i < n; i++) {
+            const scene_run *r = &runs[i];
+            if (r->outcome == OK) continue;
+            printf("  seed %llu %s %s: %s\n      %s\n", r->seed, family_names[r->family],
+                   r->outcome == DEFECT ? "defect" : canopy_status_word(r->status), r->msg,
+                   r->desc);
+        }
+    }
+    if (md_path) {
+        FILE *f = fopen(md_path, "w");
+        if (!f) {
+            fprintf(stderr, "random_scenes: cannot write %s\n", md_path);
+            return 4;
+        }
+        report(f, 1, runs, n, cats, ncat);
+        fclose(f);
+    }
+    free(runs);
+    free(cats);
+    return 0;
+}
