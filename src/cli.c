@@ -48,6 +48,7 @@ enum {
 
 static const char usage_head[] =
     "usage: canopy solve SCENE [--set SECTION.KEY=VALUE]... [--json] [--profile FILE] [--quiet]\n"
+    "                          [--verify]\n"
     "       canopy sweep SCENE --loads FROM:TO:N [--log] [--out FILE] [--set ...] [--quiet]\n"
     "       canopy reaction SCENE --pressures FROM:TO:N [--out FILE] [--set ...]\n"
     "       canopy critical SCENE [--loads FROM:TO] [--json] [--set ...]\n"
@@ -69,7 +70,10 @@ static const char usage_solve[] =
     "  --json          print one JSON object instead (also on failure: status, message)\n"
     "  --profile FILE  write the meridian (500 or more points) as columns:\n"
     "                  # s z r zbar rbar phibar N_s N_theta lambda_s lambda_theta wrinkled\n"
-    "  --quiet         print no summary (errors and --json output are still printed)\n";
+    "  --quiet         print no summary (errors and --json output are still printed)\n"
+    "  --verify        check the solution a posteriori (re-integrates the meridian between\n"
+    "                  profile points at rtol/100): print its defect, and report the solve\n"
+    "                  as failed (exit 3) when the defect exceeds 100 rtol\n";
 
 static const char usage_sweep[] =
     "\n"
@@ -167,7 +171,8 @@ enum {
     OPT_LOADS = 1 << 4,
     OPT_LOG = 1 << 5,
     OPT_OUT = 1 << 6,
-    OPT_PRESSURES = 1 << 7
+    OPT_PRESSURES = 1 << 7,
+    OPT_VERIFY = 1 << 8
 };
 
 static const struct {
@@ -177,7 +182,7 @@ static const struct {
 } option_table[] = {
     {"--set", OPT_SET, 1},     {"--json", OPT_JSON, 0},           {"--profile", OPT_PROFILE, 1},
     {"--quiet", OPT_QUIET, 0}, {"--loads", OPT_LOADS, 1},         {"--log", OPT_LOG, 0},
-    {"--out", OPT_OUT, 1},     {"--pressures", OPT_PRESSURES, 1},
+    {"--out", OPT_OUT, 1},     {"--pressures", OPT_PRESSURES, 1}, {"--verify", OPT_VERIFY, 0},
 };
 
 /* The parsed command line of one command. Strings point into argv. */
@@ -186,7 +191,7 @@ typedef struct {
     const char *scene;
     const char **sets; /* "section.key=value" */
     size_t nsets;
-    int json, quiet, log;
+    int json, quiet, log, verify;
     const char *profile, *out, *loads, *pressures;
 } options;
 
@@ -217,6 +222,9 @@ static void store_option(options *o, unsigned flag, const char *value)
         break;
     case OPT_PRESSURES:
         o->pressures = value;
+        break;
+    case OPT_VERIFY:
+        o->verify = 1;
         break;
     default:
         break;
@@ -475,7 +483,8 @@ static void json_number(FILE *fp, const char *key, double x)
         fputs("null", fp);
 }
 
-static void json_result(FILE *fp, int status, const canopy_result *r)
+/* defect: canopy_verify's, or NULL when not asked for. */
+static void json_result(FILE *fp, int status, const canopy_result *r, const double *defect)
 {
     fputs("{\n  \"status\": ", fp);
     json_string(fp, canopy_status_word(status));
@@ -510,6 +519,7 @@ static void json_result(FILE *fp, int status, const canopy_result *r)
     json_number(fp, "residual_norm", r->residual_norm);
     json_number(fp, "cpu_seconds", r->cpu_seconds);
     json_number(fp, "min_wrinkle_margin", r->min_wrinkle_margin);
+    if (defect) json_number(fp, "defect", *defect);
     if (r->apex_stretch != 0) {
         json_number(fp, "apex_stretch", r->apex_stretch);
         json_number(fp, "apex_curvature", r->apex_curvature);
@@ -595,7 +605,7 @@ static int write_profile(canopy_solver *solver, const char *path)
     return rc;
 }
 
-static void print_summary(const canopy_result *r)
+static void print_summary(const canopy_result *r, const double *defect, double bound)
 {
     printf("load P              %.6g\n", r->load);
     printf("pressure p          %.6g\n", r->pressure);
@@ -615,6 +625,7 @@ static void print_summary(const canopy_result *r)
     printf("Newton iterations   %d (residual %.3g; %ld shots, %ld ODE steps, %ld rhs)\n",
            r->newton_iterations, r->residual_norm, r->shots, r->ode_steps, r->rhs_evaluations);
     printf("cpu time            %.3g s\n", r->cpu_seconds);
+    if (defect) printf("defect              %.3g (at most %.3g)\n", *defect, bound);
 }
 
 static int run_solve(const options *o)
@@ -622,17 +633,34 @@ static int run_solve(const options *o)
     canopy_scene *scene = NULL;
     canopy_solver *solver = NULL;
     canopy_result res;
+    double defect = NAN, bound = NAN;
     int rc = setup(o, &scene, &solver);
     if (rc == 0) {
         int st = canopy_solve(solver, canopy_scene_load_P(scene), &res);
         if (st < 0) rc = fail(o, st, canopy_solver_errmsg(solver));
     }
+    if (rc == 0 && o->verify) {
+        /* a solution that fails its a-posteriori check is no solution */
+        bound = canopy_verify_bound(solver);
+        int st = canopy_verify(solver, &defect);
+        if (st < 0) {
+            rc = fail(o, st, canopy_solver_errmsg(solver));
+        } else if (!(defect <= bound)) {
+            char msg[256];
+            snprintf(msg, sizeof msg,
+                     "the solution at P = %g fails its a-posteriori check: defect %.3g exceeds "
+                     "100 rtol = %.3g",
+                     res.load, defect, bound);
+            rc = fail(o, CANOPY_ENOCONV, msg);
+        }
+    }
     if (rc == 0 && o->profile) rc = write_profile(solver, o->profile);
     if (rc == 0) {
+        const double *d = o->verify ? &defect : NULL;
         if (o->json)
-            json_result(stdout, CANOPY_SUCCESS, &res);
+            json_result(stdout, CANOPY_SUCCESS, &res, d);
         else if (!o->quiet)
-            print_summary(&res);
+            print_summary(&res, d, bound);
         rc = flush_stdout();
     }
     canopy_solver_free(solver);
@@ -907,7 +935,7 @@ static const struct {
     int (*run)(const options *o);
     const char *help;
 } command_table[] = {
-    {"solve", OPT_SET | OPT_JSON | OPT_PROFILE | OPT_QUIET, run_solve, usage_solve},
+    {"solve", OPT_SET | OPT_JSON | OPT_PROFILE | OPT_QUIET | OPT_VERIFY, run_solve, usage_solve},
     {"sweep", OPT_SET | OPT_LOADS | OPT_LOG | OPT_OUT | OPT_QUIET, run_sweep, usage_sweep},
     {"reaction", OPT_SET | OPT_PRESSURES | OPT_OUT, run_reaction, usage_reaction},
     {"critical", OPT_SET | OPT_LOADS | OPT_JSON, run_critical, usage_critical},
