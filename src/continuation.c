@@ -39,10 +39,16 @@
 #define BRACKET_STEP_MAX 0.02
 #define BRACKET_LT_MIN 0.2
 #define BRACKET_RESIDUAL 1e-2
-/* Anchor search: factor between candidate loads and how many of them. */
-#define ANCHOR_FACTOR 4.0
-#define ANCHOR_UP 8
-#define ANCHOR_DOWN 4
+/* Anchor search: candidate loads P 2^(+-k), alternately above and below,
+   k = 1 ... ANCHOR_TRIES / 2. Whether single shooting resolves the ring
+   condition at a load varies from load to load where it is near its limit
+   (a cold start can succeed at P = 1 and fail at 1.2), so close candidates
+   in both directions give more chances. */
+#define ANCHOR_FACTOR 2.0
+#define ANCHOR_TRIES 20
+/* Steps of one bracketing shot: a trajectory that needs many more than a
+   solution does is a failed one. */
+#define BRACKET_MAX_STEPS 20000L
 /* Sensitivity of single shooting above which the layout gets more segments. */
 #define SENS_MULTIPLE 1e5
 /* Newton iterations of a cold start (it converges in 2-7 where it does). */
@@ -253,7 +259,18 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
     return st == CANOPY_SUCCESS ? yE[Y_RB] / S->geo.rE - 1.0 : -1.0;
 }
 
+static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope);
+
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
+{
+    long steps = S->set.max_steps;
+    if (S->set.max_steps > BRACKET_MAX_STEPS) S->set.max_steps = BRACKET_MAX_STEPS;
+    int st = bracket(S, P, p0, lt0, slope);
+    S->set.max_steps = steps;
+    return st;
+}
+
+static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     double lt_max = (1.0 - 1e-9) * S->L / S->r0;
     double lo = fmin(1.0, 0.5 * (1.0 + lt_max)), flo = ring_residual(S, P, p0, lo);
@@ -339,9 +356,8 @@ int continuation_cold(canopy_solver *S, double P)
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
     /* the nearest anchor above, then below, where single shooting resolves */
-    for (int k = 1; k <= ANCHOR_UP + ANCHOR_DOWN; k++) {
-        double Pa =
-            k <= ANCHOR_UP ? P * pow(ANCHOR_FACTOR, k) : P * pow(ANCHOR_FACTOR, -(k - ANCHOR_UP));
+    for (int k = 1; k <= ANCHOR_TRIES; k++) {
+        double Pa = P * pow(ANCHOR_FACTOR, k % 2 ? (k + 1) / 2 : -(k / 2));
         if (cold_at(S, Pa) != CANOPY_SUCCESS) continue;
         /* a long way down: more segments per unit of growth */
         h->budget = 0.5 * S->set.growth_budget;
