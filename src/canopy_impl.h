@@ -27,7 +27,21 @@ int set_error(char *buf, int status, const char *fmt, ...) PRINTF_LIKE(3, 4);
 
 /* ---- scene ---------------------------------------------------------------- */
 
-enum shape_type { SHAPE_NONE = 0, SHAPE_PARABOLA, SHAPE_ELLIPSE, SHAPE_TABLE, SHAPE_USER };
+/* The [shape] types in the order of their words in scene.c, then the user
+   curve; SHAPE_POLYLINE is the geometry of the four knot shapes (meridian,
+   flat, cone, extended_skirt), never a scene's type. */
+enum shape_type {
+    SHAPE_NONE = 0,
+    SHAPE_PARABOLA,
+    SHAPE_ELLIPSE,
+    SHAPE_TABLE,
+    SHAPE_MERIDIAN,
+    SHAPE_FLAT,
+    SHAPE_CONE,
+    SHAPE_EXTENDED_SKIRT,
+    SHAPE_USER,
+    SHAPE_POLYLINE
+};
 enum material_model { MAT_HOOKE = 0, MAT_NEO_HOOKE, MAT_USER };
 enum pressure_dist { PRES_UNIFORM = 0, PRES_TABLE, PRES_USER };
 enum solve_method { METHOD_AUTO = 0, METHOD_SINGLE, METHOD_MULTIPLE, METHOD_MARCH };
@@ -59,11 +73,16 @@ typedef struct {
 struct canopy_scene {
     /* [shape] */
     int shape_type;
-    double a, b, c;   /* parabola r = a z^2 + b z + c; ellipse uses c as semi-axis */
-    double R, z0;     /* ellipse r = R sqrt(1 - (z - z0)^2 / c^2) */
-    double height;    /* Z; NAN when not given */
-    char *shape_file; /* table file (absolute or relative to the cwd) */
-    table shape_table;
+    double a, b, c; /* parabola r = a z^2 + b z + c; ellipse uses c as semi-axis */
+    double R, z0;   /* ellipse r = R sqrt(1 - (z - z0)^2 / c^2) */
+    double height;  /* Z; NAN when not given */
+    /* flat, cone, extended_skirt (NAN when not given): the skirt radius (for
+       extended_skirt the outer radius of the flat part) and the vent radius;
+       the cone's angle above the horizontal and the skirt band's slant
+       length and angle from the axis, angles in degrees */
+    double radius, vent, angle, skirt_length, skirt_angle;
+    char *shape_file;  /* table or meridian file (absolute or relative to the cwd) */
+    table shape_table; /* table: x = z, y = r; meridian: x = r, y = z (the file's columns) */
     /* [cords] */
     double L; /* NAN when not given */
     /* [material] */
@@ -93,16 +112,24 @@ struct canopy_scene {
 
 /* The undeformed meridian as a regular curve (z(t), r(t)), t in [t0, t1], with
    t0 at the skirt C. Each shape picks t so that |x'(t)| stays bounded away from
-   0 and infinity (the ellipse uses its eccentric angle). */
+   0 and infinity (the ellipse uses its eccentric angle). A polyline
+   (type SHAPE_POLYLINE) has t = s exactly: t0 = 0, t1 = S. */
 typedef struct {
-    int type;
+    int type;           /* the scene's shape type, or SHAPE_POLYLINE */
     canopy_shape_fn fn; /* the curve: a built-in or the user's */
     void *user;
     double a, b, c, R, z0, Z;
     double t0, t1;
-    /* cubic spline for tables: knots z, values r, second derivatives m */
+    /* cubic spline for tables: knots z, values r, second derivatives m;
+       polylines: the n knots (kz, kr) from C to E and their arclengths ks
+       (ks[0] = 0, ks[n - 1] = S), linear in s between knots */
     size_t n;
-    double *kz, *kr, *km;
+    double *kz, *kr, *km, *ks;
+    /* corners of a polyline: the arclengths of the knots where the direction
+       turns (dr/ds jumps), increasing, strictly inside (0, S); the
+       integrator stops at each one. 0 and NULL for every other shape. */
+    size_t ncorners;
+    double *corner_s;
     double S; /* total undeformed arclength */
     /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes */
     size_t ns;
@@ -125,8 +152,18 @@ double geometry_arclength(const geometry *g, double t);
 double geometry_t_of_s(const geometry *g, double s);
 
 /* The same from the interpolant built by geometry_init: fast, and exact to
-   about 1e-13 (t(S) = t1 exactly). */
+   about 1e-13 (t(S) = t1 exactly); exactly s for a polyline. */
 double geometry_t_at(const geometry *g, double s);
+
+/* Second derivatives m (n values) of the not-a-knot cubic spline through
+   (x[i], y[i]), n >= 4, x increasing: the interpolant of type = table.
+   Returns 0, or CANOPY_ENOMEM. */
+int spline_not_a_knot(size_t n, const double *x, const double *y, double *m);
+
+/* The smallest value of that spline on [x[i], x[i + 1]]; *xmin (may be NULL)
+   receives where it is attained. */
+double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
+                           double *xmin);
 
 /* ---- material laws (material.c) --------------------------------------------- */
 

@@ -5,6 +5,13 @@
  * a tabulated meridian interpolated by a not-a-knot cubic spline (C^2, so that
  * the curvature is continuous). The arclength s(t) is computed by composite
  * Gauss-Legendre quadrature to round-off; s(t) is inverted by Newton.
+ *
+ * The knot shapes (a meridian file of rows (r, z), the flat disk, the cone and
+ * the extended skirt) are one polyline, linear between knots and
+ * parametrised by arclength exactly (t = s), so S, t(s) and r(s) are exact.
+ * The equations use only r(s) (formulation.md section 8): at a corner r is
+ * continuous and only dr/ds jumps, so the corners are listed for the
+ * integrator to stop at.
  */
 #include "canopy_impl.h"
 
@@ -18,6 +25,10 @@
 #define TABLE_SPLIT 2
 /* Nodes of the Hermite interpolant of t(s). */
 #define T_NODES 4096
+/* A polyline knot is a corner when the direction turns by more than this
+   (radians): a smaller kink is below any integration tolerance, and rows
+   that are collinear to round-off are not corners. */
+#define CORNER_TURN 1e-12
 
 /* 10-point Gauss-Legendre nodes and weights on [-1, 1]. */
 static const double gl_x[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
@@ -25,13 +36,13 @@ static const double gl_x[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095
 static const double gl_w[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
                                0.1494513491505806, 0.0666713443086881};
 
-/* Index of the spline interval containing z (clamped). */
-static size_t spline_interval(const geometry *g, double z)
+/* Index of the knot interval [x[i], x[i+1]] of n knots containing v (clamped). */
+static size_t knot_interval(const double *x, size_t n, double v)
 {
-    size_t lo = 0, hi = g->n - 1;
+    size_t lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         size_t mid = (lo + hi) / 2;
-        if (z < g->kz[mid])
+        if (v < x[mid])
             hi = mid;
         else
             lo = mid;
@@ -39,19 +50,68 @@ static size_t spline_interval(const geometry *g, double z)
     return lo;
 }
 
-static void spline_eval(const geometry *g, double z, double *r, double *rz, double *rzz)
+/* The cubic of interval i at z, with its first and second derivatives. */
+static void cubic_eval(const double *x, const double *y, const double *m, size_t i, double z,
+                       double *r, double *rz, double *rzz)
 {
-    size_t i = spline_interval(g, z);
-    double h = g->kz[i + 1] - g->kz[i];
-    double A = (g->kz[i + 1] - z) / h, B = (z - g->kz[i]) / h;
-    double m0 = g->km[i], m1 = g->km[i + 1];
+    double h = x[i + 1] - x[i];
+    double A = (x[i + 1] - z) / h, B = (z - x[i]) / h;
+    double m0 = m[i], m1 = m[i + 1];
     if (r)
-        *r = A * g->kr[i] + B * g->kr[i + 1] +
-             ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
+        *r = A * y[i] + B * y[i + 1] + ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
     if (rz)
-        *rz = (g->kr[i + 1] - g->kr[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
+        *rz = (y[i + 1] - y[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
               (3.0 * B * B - 1.0) * h * m1 / 6.0;
     if (rzz) *rzz = A * m0 + B * m1;
+}
+
+static void spline_eval(const geometry *g, double z, double *r, double *rz, double *rzz)
+{
+    cubic_eval(g->kz, g->kr, g->km, knot_interval(g->kz, g->n, z), z, r, rz, rzz);
+}
+
+double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
+                           double *xmin)
+{
+    /* dr/dB, B = (z - x_i) / h in [0, 1], is the quadratic qa B^2 + qb B + qc */
+    double h = x[i + 1] - x[i], h2 = h * h;
+    double qa = 0.5 * h2 * (m[i + 1] - m[i]), qb = h2 * m[i];
+    double qc = (y[i + 1] - y[i]) - h2 * (2.0 * m[i] + m[i + 1]) / 6.0;
+    double cand[4] = {0.0, 1.0, -1.0, -1.0};
+    if (qa != 0.0) {
+        double disc = qb * qb - 4.0 * qa * qc;
+        if (disc >= 0.0) {
+            /* the cancellation-free pair of roots */
+            double q = -0.5 * (qb + copysign(sqrt(disc), qb));
+            cand[2] = q / qa;
+            if (q != 0.0) cand[3] = qc / q;
+        }
+    } else if (qb != 0.0) {
+        cand[2] = -qc / qb;
+    }
+    double best = HUGE_VAL, where = x[i];
+    for (int k = 0; k < 4; k++) {
+        if (!(cand[k] >= 0.0 && cand[k] <= 1.0)) continue;
+        double z = x[i] + cand[k] * h, r = k == 0 ? y[i] : k == 1 ? y[i + 1] : NAN;
+        if (k >= 2) cubic_eval(x, y, m, i, z, &r, NULL, NULL);
+        if (r < best) best = r, where = k == 1 ? x[i + 1] : z;
+    }
+    if (xmin) *xmin = where;
+    return best;
+}
+
+/* The polyline piece i (ks[i] <= t <= ks[i+1]) at t, clamped to [0, S]:
+   position by interpolation exact at both knots, constant unit tangent. */
+static void polyline_eval(const geometry *g, double t, double x[2], double dx[2])
+{
+    if (t < 0.0) t = 0.0;
+    if (t > g->S) t = g->S;
+    size_t i = knot_interval(g->ks, g->n, t);
+    double len = g->ks[i + 1] - g->ks[i], w = (t - g->ks[i]) / len;
+    x[0] = (1.0 - w) * g->kz[i] + w * g->kz[i + 1];
+    x[1] = (1.0 - w) * g->kr[i] + w * g->kr[i + 1];
+    dx[0] = (g->kz[i + 1] - g->kz[i]) / len;
+    dx[1] = (g->kr[i + 1] - g->kr[i]) / len;
 }
 
 /* The built-in curves, with the contract of canopy_shape_fn and the
@@ -70,6 +130,10 @@ static int builtin_shape(double t, double x[2], double dx[2], double ddx[2], con
         x[1] = t >= M_PI / 2.0 ? 0.0 : g->R * cos(t); /* the pole exactly */
         dx[0] = g->c * cos(t), dx[1] = -g->R * sin(t);
         ddx[0] = -g->c * sin(t), ddx[1] = -g->R * cos(t);
+        break;
+    case SHAPE_POLYLINE:
+        polyline_eval(g, t, x, dx);
+        ddx[0] = ddx[1] = 0.0;
         break;
     default: /* SHAPE_TABLE */
         x[0] = t, dx[0] = 1.0, ddx[0] = 0.0;
@@ -129,6 +193,7 @@ static double panel_start(const geometry *g, size_t k)
 
 double geometry_arclength(const geometry *g, double t)
 {
+    if (g->type == SHAPE_POLYLINE) return fmin(fmax(t, 0.0), g->S);
     double s = 0.0;
     size_t np = npanels(g);
     for (size_t k = 0; k < np; k++) {
@@ -145,6 +210,7 @@ double geometry_arclength(const geometry *g, double t)
 
 double geometry_t_of_s(const geometry *g, double s)
 {
+    if (g->type == SHAPE_POLYLINE) return fmin(fmax(s, 0.0), g->S);
     if (s <= 0.0) return g->t0;
     if (s >= g->S) return g->t1;
     double t = g->t0 + (g->t1 - g->t0) * s / g->S;
@@ -158,12 +224,11 @@ double geometry_t_of_s(const geometry *g, double s)
     return t;
 }
 
-/* Not-a-knot cubic spline: second derivatives km from knots (kz, kr), n >= 4.
-   The not-a-knot conditions eliminate km[0] and km[n-1] from the first and
+/* The not-a-knot conditions eliminate m[0] and m[n-1] from the first and
    last interior equations; the rest is a tridiagonal solve. */
-static int spline_build(geometry *g)
+int spline_not_a_knot(size_t n, const double *x, const double *y, double *km)
 {
-    size_t n = g->n, m = n - 2;
+    size_t m = n - 2;
     double *h = malloc((n - 1) * sizeof *h);
     double *lo = malloc(m * sizeof *lo), *di = malloc(m * sizeof *di);
     double *up = malloc(m * sizeof *up), *rhs = malloc(m * sizeof *rhs);
@@ -172,13 +237,13 @@ static int spline_build(geometry *g)
         return CANOPY_ENOMEM;
     }
     for (size_t i = 0; i + 1 < n; i++)
-        h[i] = g->kz[i + 1] - g->kz[i];
+        h[i] = x[i + 1] - x[i];
     for (size_t k = 0; k < m; k++) {
         size_t i = k + 1;
         lo[k] = h[i - 1];
         di[k] = 2.0 * (h[i - 1] + h[i]);
         up[k] = h[i];
-        rhs[k] = 6.0 * ((g->kr[i + 1] - g->kr[i]) / h[i] - (g->kr[i] - g->kr[i - 1]) / h[i - 1]);
+        rhs[k] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
     }
     /* km[0] = (1 + h0/h1) km[1] - (h0/h1) km[2], and mirrored at the end */
     double q0 = h[0] / h[1], q1 = h[n - 2] / h[n - 3];
@@ -191,11 +256,11 @@ static int spline_build(geometry *g)
         di[k] -= w * up[k - 1];
         rhs[k] -= w * rhs[k - 1];
     }
-    g->km[m] = rhs[m - 1] / di[m - 1];
+    km[m] = rhs[m - 1] / di[m - 1];
     for (size_t k = m - 1; k-- > 0;)
-        g->km[k + 1] = (rhs[k] - up[k] * g->km[k + 2]) / di[k];
-    g->km[0] = (1.0 + q0) * g->km[1] - q0 * g->km[2];
-    g->km[n - 1] = (1.0 + q1) * g->km[n - 2] - q1 * g->km[n - 3];
+        km[k + 1] = (rhs[k] - up[k] * km[k + 2]) / di[k];
+    km[0] = (1.0 + q0) * km[1] - q0 * km[2];
+    km[n - 1] = (1.0 + q1) * km[n - 2] - q1 * km[n - 3];
     free(h), free(lo), free(di), free(up), free(rhs);
     return CANOPY_SUCCESS;
 }
@@ -228,6 +293,7 @@ static int build_t_of_s(geometry *g)
 
 double geometry_t_at(const geometry *g, double s)
 {
+    if (g->type == SHAPE_POLYLINE) return fmin(fmax(s, 0.0), g->S);
     double h = g->S / (double)(g->ns - 1), x = s / h;
     if (x <= 0.0) return g->t0;
     if (x >= (double)(g->ns - 1)) return g->t1;
@@ -238,9 +304,84 @@ double geometry_t_at(const geometry *g, double s)
            (-2 * u3 + 3 * u2) * g->ts[i + 1] + (u3 - u2) * h * g->dts[i + 1];
 }
 
+static int is_knot_shape(int type)
+{
+    return type == SHAPE_MERIDIAN || type == SHAPE_FLAT || type == SHAPE_CONE ||
+           type == SHAPE_EXTENDED_SKIRT;
+}
+
+/* The knots (kz, kr) of a knot shape of the (validated) scene, from C to E. */
+static int polyline_knots(geometry *g, const canopy_scene *sc)
+{
+    const double deg = M_PI / 180.0;
+    double r[3], z[3];
+    size_t n;
+    switch (sc->shape_type) {
+    case SHAPE_MERIDIAN:
+        n = sc->shape_table.n;
+        break;
+    case SHAPE_FLAT:
+    case SHAPE_CONE: {
+        double rise =
+            sc->shape_type == SHAPE_CONE ? (sc->radius - sc->vent) * tan(sc->angle * deg) : 0.0;
+        r[0] = sc->radius, z[0] = 0.0;
+        r[1] = sc->vent, z[1] = rise;
+        n = 2;
+        break;
+    }
+    default: { /* SHAPE_EXTENDED_SKIRT: the band leans inward by skirt_angle */
+        double a = sc->skirt_angle * deg, h = sc->skirt_length * cos(a);
+        r[0] = sc->radius - sc->skirt_length * sin(a), z[0] = 0.0;
+        r[1] = sc->radius, z[1] = h;
+        r[2] = sc->vent, z[2] = h;
+        n = 3;
+        break;
+    }
+    }
+    g->n = n;
+    g->kz = malloc(n * sizeof(double));
+    g->kr = malloc(n * sizeof(double));
+    g->ks = malloc(n * sizeof(double));
+    g->corner_s = malloc(n * sizeof(double));
+    if (!g->kz || !g->kr || !g->ks || !g->corner_s) return CANOPY_ENOMEM;
+    if (sc->shape_type == SHAPE_MERIDIAN) {
+        memcpy(g->kr, sc->shape_table.x, n * sizeof(double));
+        memcpy(g->kz, sc->shape_table.y, n * sizeof(double));
+    } else {
+        memcpy(g->kr, r, n * sizeof(double));
+        memcpy(g->kz, z, n * sizeof(double));
+    }
+    g->ks[0] = 0.0;
+    for (size_t i = 1; i < n; i++)
+        g->ks[i] = g->ks[i - 1] + hypot(g->kz[i] - g->kz[i - 1], g->kr[i] - g->kr[i - 1]);
+    /* a corner where the unit tangents of the two pieces differ: they turn
+       (cross product) or reverse (dot product) */
+    g->ncorners = 0;
+    for (size_t i = 1; i + 1 < n; i++) {
+        double l0 = g->ks[i] - g->ks[i - 1], l1 = g->ks[i + 1] - g->ks[i];
+        double z0 = (g->kz[i] - g->kz[i - 1]) / l0, r0 = (g->kr[i] - g->kr[i - 1]) / l0;
+        double z1 = (g->kz[i + 1] - g->kz[i]) / l1, r1 = (g->kr[i + 1] - g->kr[i]) / l1;
+        if (fabs(z0 * r1 - r0 * z1) > CORNER_TURN || z0 * z1 + r0 * r1 < 0.0)
+            g->corner_s[g->ncorners++] = g->ks[i];
+    }
+    g->S = g->ks[n - 1];
+    g->t0 = 0.0, g->t1 = g->S;
+    g->type = SHAPE_POLYLINE;
+    return CANOPY_SUCCESS;
+}
+
 int geometry_init(geometry *g, const canopy_scene *sc, char *err)
 {
     memset(g, 0, sizeof *g);
+    if (is_knot_shape(sc->shape_type)) {
+        if (polyline_knots(g, sc) != CANOPY_SUCCESS) {
+            geometry_free(g);
+            return set_error(err, CANOPY_ENOMEM, "out of memory for the meridian knots");
+        }
+        double rE = g->kr[g->n - 1];
+        g->rE = fabs(rE) < 1e-13 ? 0.0 : rE;
+        return CANOPY_SUCCESS;
+    }
     g->type = sc->shape_type;
     g->a = sc->a, g->b = sc->b, g->c = sc->c, g->R = sc->R, g->z0 = sc->z0, g->Z = sc->height;
     switch (g->type) {
@@ -266,7 +407,7 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
         }
         memcpy(g->kz, tb->x, g->n * sizeof(double));
         memcpy(g->kr, tb->y, g->n * sizeof(double));
-        if (spline_build(g) != CANOPY_SUCCESS) {
+        if (spline_not_a_knot(g->n, g->kz, g->kr, g->km) != CANOPY_SUCCESS) {
             geometry_free(g);
             return set_error(err, CANOPY_ENOMEM, "out of memory for the shape spline");
         }
@@ -293,6 +434,8 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
 
 void geometry_free(geometry *g)
 {
-    free(g->kz), free(g->kr), free(g->km), free(g->ts), free(g->dts);
-    g->kz = g->kr = g->km = g->ts = g->dts = NULL;
+    free(g->kz), free(g->kr), free(g->km), free(g->ks), free(g->corner_s);
+    free(g->ts), free(g->dts);
+    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = NULL;
+    g->ncorners = 0;
 }

@@ -20,6 +20,12 @@
  * (the variational equations for d/d(rb, phb, F)(s_a) and d/dp0) need no
  * jump there. Crossing the axis (rb = 0), a slack meridian (F = 0) and a
  * vanishing stretch are roots too: they end the shot with a diagnosis.
+ *
+ * At a corner of a polyline meridian r(s) has a kink: the state and its
+ * first derivative are continuous (the right-hand side uses r, not dr/ds)
+ * but the second derivative jumps, so no step may straddle one. CVODE stops
+ * at each corner (its stop time) and restarts there, as at an interface;
+ * a corner is not a zone event.
  */
 #include "canopy_impl.h"
 #include "sundials_compat.h"
@@ -309,6 +315,24 @@ static int hidden_zone(meridian *m, double *s, double *y)
     return 0;
 }
 
+/* Corners closer than this (relative to S) to the current point or to the
+   end of the segment are not stopped at: the kink is within round-off of a
+   restart anyway, and a stop time that close makes CVODE fail. */
+#define CORNER_GAP 1e-12
+
+/* Where CVODE stops next going from s towards sb (direction dir): the first
+   corner of the undeformed meridian strictly in between, else sb. */
+static double next_stop(const meridian *m, double s, double sb, double dir)
+{
+    const geometry *g = m->geo;
+    double gap = CORNER_GAP * g->S;
+    for (size_t k = 0; k < g->ncorners; k++) {
+        double c = g->corner_s[dir > 0.0 ? k : g->ncorners - 1 - k];
+        if (dir * (c - s) > gap && dir * (sb - c) > gap) return c;
+    }
+    return sb;
+}
+
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
                      int sens, const double *sout, size_t nout, sample_fn fn, void *user, char *err)
 {
@@ -327,8 +351,9 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     int nevents = 0, stop = 0;
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
+    double tstop = next_stop(m, sa, sb, dir);   /* sb or the next corner */
     if (!fn) nout = 0;
-    if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, sb) != CV_SUCCESS)
+    if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
         return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
     while (k < nout && dir * (sout[k] - sa) <= 0.0) {
         if (fn(user, sout[k], y, m->zone)) return CANOPY_SUCCESS;
@@ -385,11 +410,20 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
             m->zone = m->zone == ZONE_TAUT ? ZONE_WRINKLED : ZONE_TAUT;
             if (fn && fn(user, s, y, m->zone)) break;
             accumulate(m);
-            if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, sb) != CV_SUCCESS)
+            tstop = next_stop(m, s, sb, dir);
+            if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
                 return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", s);
             continue;
         }
         if (flag != CV_ROOT_RETURN && dir * (s - sb) >= 0.0) break;
+        if (flag == CV_TSTOP_RETURN && tstop != sb) {
+            /* at a corner: restart past it, with the next stop */
+            accumulate(m);
+            tstop = next_stop(m, s, sb, dir);
+            if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
+                return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at the corner s = %g",
+                                 s);
+        }
     }
     accumulate(m);
     if (yout) memcpy(yout, y, (size_t)ny * sizeof *y);

@@ -20,6 +20,7 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,10 @@
 
 /* Points of the grid on which r(z) > 0 is checked for analytic shapes. */
 #define SHAPE_GRID 2000
+
+/* A spline minimum within this fraction of the last interval's length from a
+   last row with r = 0 is the apex itself, not a dip below the axis. */
+#define APEX_TOUCH 1e-9
 
 /* Longest row of a data file. */
 #define TABLE_LINE 1024
@@ -51,7 +56,9 @@ struct key {
     int base;                 /* K_ENUM: value of words[0] */
 };
 
-static const char *const shape_words[] = {"parabola", "ellipse", "table", NULL};
+/* In the order of enum shape_type from SHAPE_PARABOLA. */
+static const char *const shape_words[] = {"parabola", "ellipse", "table",          "meridian",
+                                          "flat",     "cone",    "extended_skirt", NULL};
 static const char *const model_words[] = {"hooke", "neo-hooke", NULL};
 static const char *const dist_words[] = {"uniform", "table", NULL};
 static const char *const method_words[] = {"auto", "single", "multiple", "march", NULL};
@@ -66,6 +73,8 @@ static const char *const sections[] = {"shape", "cords", "material", "pressure",
 #define OPEN(a, b) (a), (b), 1, 1
 #define INTS(a, b) (a), (b), 0, 0
 #define NORANGE 0.0, 0.0, 0, 0
+/* [0, 90) degrees */
+#define DEGREES 0.0, 90.0, 0, 1
 
 static const struct key keys[] = {
     {"shape", "type", K_ENUM, OFF(shape_type), NORANGE, shape_words, SHAPE_PARABOLA},
@@ -78,6 +87,12 @@ static const struct key keys[] = {
     {"shape", "z0", K_REAL, OFF(z0), ANY, NULL, 0},
     {"shape", "height", K_REAL, OFF(height), POSITIVE, NULL, 0},
     {"shape", "file", K_PATH, OFF(shape_file), NORANGE, NULL, 0},
+    /* flat, cone and extended_skirt */
+    {"shape", "radius", K_REAL, OFF(radius), POSITIVE, NULL, 0},
+    {"shape", "vent", K_REAL, OFF(vent), POSITIVE, NULL, 0},
+    {"shape", "angle", K_REAL, OFF(angle), DEGREES, NULL, 0},
+    {"shape", "skirt_length", K_REAL, OFF(skirt_length), POSITIVE, NULL, 0},
+    {"shape", "skirt_angle", K_REAL, OFF(skirt_angle), DEGREES, NULL, 0},
     {"cords", "length", K_REAL, OFF(L), POSITIVE, NULL, 0},
     {"material", "model", K_ENUM, OFF(model), NORANGE, model_words, MAT_HOOKE},
     {"material", "Eh", K_REAL, OFF(Eh), POSITIVE, NULL, 0},
@@ -345,6 +360,7 @@ canopy_scene *canopy_scene_alloc(void)
     sc->shape_type = SHAPE_NONE;
     sc->a = sc->b = sc->c = sc->R = sc->z0 = NAN;
     sc->height = NAN;
+    sc->radius = sc->vent = sc->angle = sc->skirt_length = sc->skirt_angle = NAN;
     sc->L = NAN;
     sc->model = MAT_HOOKE;
     sc->Eh = 1.0;
@@ -715,6 +731,61 @@ static int check_shape_table(const canopy_scene *sc, const int *lines, char *err
             return set_error(err, CANOPY_EINVAL, "%s:%d: %s: r = %g at the last row must be >= 0",
                              path, lines[i], label, t->y[i]);
     }
+    /* The interpolant, not only the rows: where the rows turn sharply (a
+       corner written as rows) the spline overshoots and can cross the axis
+       between two rows. Its minimum on each interval is found exactly. */
+    double *m = malloc(t->n * sizeof *m);
+    if (!m || spline_not_a_knot(t->n, t->x, t->y, m) != CANOPY_SUCCESS) {
+        free(m);
+        return set_error(err, CANOPY_ENOMEM, "%s = '%s': out of memory", label, path);
+    }
+    int status = CANOPY_SUCCESS;
+    for (size_t i = 0; i + 1 < t->n && !status; i++) {
+        double zmin, rmin = spline_interval_min(t->x, t->y, m, i, &zmin);
+        /* an apex: r = 0 at the last row itself, where the minimum is */
+        int apex = i + 2 == t->n && t->y[i + 1] == 0.0 &&
+                   zmin >= t->x[i + 1] - APEX_TOUCH * (t->x[i + 1] - t->x[i]);
+        if (!(rmin > 0) && !apex)
+            status = set_error(err, CANOPY_EINVAL,
+                               "%s:%d: %s: the cubic spline through the rows reaches r = %.6g at "
+                               "z = %.6g, between this row (z = %g) and the next (z = %g): r "
+                               "must stay positive between rows (add rows there, or give the "
+                               "rows as type = meridian, linear between rows)",
+                               path, lines[i], label, rmin, zmin, t->x[i], t->x[i + 1]);
+    }
+    free(m);
+    return status;
+}
+
+/* Rows (r, z) of a meridian file, from the skirt to the vent. */
+static int check_meridian_rows(const canopy_scene *sc, const int *lines, char *err)
+{
+    const table *t = &sc->shape_table;
+    const char *path = sc->shape_file, *label = "[shape] file";
+    if (t->n == 0)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s = '%s': needs at least 2 rows 'r z' (skirt to vent), found none",
+                         label, path);
+    if (t->n == 1)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s:%d: %s: needs at least 2 rows 'r z' (skirt to vent), found 1", path,
+                         lines[0], label);
+    for (size_t i = 0; i < t->n; i++) {
+        double r = t->x[i], z = t->y[i];
+        if (i > 0 && r == t->x[i - 1] && z == t->y[i - 1])
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: the row r = %g, z = %g repeats the previous row "
+                             "(consecutive rows must differ)",
+                             path, lines[i], label, r, z);
+        if (i + 1 < t->n && !(r > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: r = %g at z = %g: r must be positive "
+                             "(only the last row, a canopy without a vent, may have r = 0)",
+                             path, lines[i], label, r, z);
+        if (i + 1 == t->n && r < 0)
+            return set_error(err, CANOPY_EINVAL, "%s:%d: %s: r = %g at the last row must be >= 0",
+                             path, lines[i], label, r);
+    }
     return CANOPY_SUCCESS;
 }
 
@@ -820,6 +891,39 @@ static int check_analytic_shape(const canopy_scene *sc, char *err)
     return CANOPY_SUCCESS;
 }
 
+/* flat, cone and extended_skirt: the keys of the type, the vent inside the
+   skirt and, for the extended skirt, a skirt radius r(0) > 0. */
+static int check_knot_shape(const canopy_scene *sc, char *err)
+{
+    const char *type = word_of(shape_words, SHAPE_PARABOLA, sc->shape_type);
+    const char *names[4] = {"radius", "vent", "angle", "skirt_length"};
+    double vals[4] = {sc->radius, sc->vent, sc->angle, sc->skirt_length};
+    int nreq = 2;
+    if (sc->shape_type == SHAPE_CONE) nreq = 3;
+    if (sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        names[2] = "skirt_length", vals[2] = sc->skirt_length;
+        names[3] = "skirt_angle", vals[3] = sc->skirt_angle;
+        nreq = 4;
+    }
+    for (int i = 0; i < nreq; i++)
+        if (isnan(vals[i]))
+            return set_error(err, CANOPY_EINVAL, "[shape] %s is required for type = %s", names[i],
+                             type);
+    if (!(sc->vent < sc->radius))
+        return set_error(err, CANOPY_EINVAL,
+                         "[shape] vent = %g must be smaller than radius = %g (type = %s)", sc->vent,
+                         sc->radius, type);
+    if (sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        double r0 = sc->radius - sc->skirt_length * sin(sc->skirt_angle * M_PI / 180.0);
+        if (!(r0 > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] skirt_length = %g at skirt_angle = %g puts the skirt at r = "
+                             "%g: radius - skirt_length sin(skirt_angle) must be positive",
+                             sc->skirt_length, sc->skirt_angle, r0);
+    }
+    return CANOPY_SUCCESS;
+}
+
 /* A user curve must evaluate and keep r > 0 on [t0, t1] (a hole at the top:
    an apex needs the built-in ellipse). */
 static int check_user_shape(const canopy_scene *sc, double *r0, char *err)
@@ -873,9 +977,11 @@ int canopy_scene_validate(canopy_scene *sc)
     table_free(&sc->shape_table);
     table_free(&sc->pressure_table);
 
-    if (sc->shape_type == SHAPE_NONE)
-        return set_error(err, CANOPY_EINVAL,
-                         "[shape] type is required (one of parabola, ellipse, table)");
+    if (sc->shape_type == SHAPE_NONE) {
+        char list[256];
+        list_words(list, sizeof list, shape_words, SIZE_MAX);
+        return set_error(err, CANOPY_EINVAL, "[shape] type is required (one of %s)", list);
+    }
     if (isnan(sc->L)) return set_error(err, CANOPY_EINVAL, "[cords] length is required");
 
     int status;
@@ -905,12 +1011,29 @@ int canopy_scene_validate(canopy_scene *sc)
             return CANOPY_EINVAL;
         }
         r0 = sc->shape_table.y[0];
+    } else if (sc->shape_type == SHAPE_MERIDIAN) {
+        if (!sc->shape_file)
+            return set_error(err, CANOPY_EINVAL, "[shape] file is required for type = meridian");
+        int *lines;
+        status = read_table(sc->shape_file, "[shape] file", "r z", &sc->shape_table, &lines, err);
+        if (!status) status = check_meridian_rows(sc, lines, err);
+        free(lines);
+        if (status) {
+            table_free(&sc->shape_table);
+            return status;
+        }
+    } else if (sc->shape_type == SHAPE_FLAT || sc->shape_type == SHAPE_CONE ||
+               sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        if ((status = check_knot_shape(sc, err))) return status;
     } else {
         if ((status = check_analytic_shape(sc, err))) return status;
         r0 = shape_r(sc, 0);
     }
 
-    if (!(sc->L > r0))
+    /* The knot shapes (r0 left NAN) need only L > 0: a wrinkled skirt has
+       lambda_theta0 < 1, so cords as long as the skirt radius, or shorter,
+       can hold a flat canopy; whether they do is the solver's to find. */
+    if (!isnan(r0) && !(sc->L > r0))
         status = set_error(err, CANOPY_EINVAL,
                            "[cords] length = %g must exceed the skirt radius r(0) = %g", sc->L, r0);
     if (!status) status = check_material(sc, err);
