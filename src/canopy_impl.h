@@ -108,6 +108,22 @@ struct canopy_scene {
     char errmsg[ERRMSG_LEN];
 };
 
+/* The interpolant of type = table (scene.c, shared with the geometry):
+   second derivatives m (n values) of the not-a-knot cubic spline through
+   (x[i], y[i]), n >= 4, x increasing.
+   Returns 0, or CANOPY_ENOMEM. */
+int spline_not_a_knot(size_t n, const double *x, const double *y, double *m);
+
+/* The cubic of that spline on [x[i], x[i + 1]] at z, with its first and
+   second derivatives (any pointer may be NULL). */
+void spline_cubic(const double *x, const double *y, const double *m, size_t i, double z, double *r,
+                  double *rz, double *rzz);
+
+/* The smallest value of that spline on [x[i], x[i + 1]]; *xmin (may be NULL)
+   receives where it is attained. */
+double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
+                           double *xmin);
+
 /* ---- undeformed geometry (geometry.c) --------------------------------------- */
 
 /* The undeformed meridian as a regular curve (z(t), r(t)), t in [t0, t1], with
@@ -154,16 +170,6 @@ double geometry_t_of_s(const geometry *g, double s);
 /* The same from the interpolant built by geometry_init: fast, and exact to
    about 1e-13 (t(S) = t1 exactly); exactly s for a polyline. */
 double geometry_t_at(const geometry *g, double s);
-
-/* Second derivatives m (n values) of the not-a-knot cubic spline through
-   (x[i], y[i]), n >= 4, x increasing: the interpolant of type = table.
-   Returns 0, or CANOPY_ENOMEM. */
-int spline_not_a_knot(size_t n, const double *x, const double *y, double *m);
-
-/* The smallest value of that spline on [x[i], x[i + 1]]; *xmin (may be NULL)
-   receives where it is attained. */
-double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
-                           double *xmin);
 
 /* ---- material laws (material.c) --------------------------------------------- */
 

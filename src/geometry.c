@@ -50,54 +50,9 @@ static size_t knot_interval(const double *x, size_t n, double v)
     return lo;
 }
 
-/* The cubic of interval i at z, with its first and second derivatives. */
-static void cubic_eval(const double *x, const double *y, const double *m, size_t i, double z,
-                       double *r, double *rz, double *rzz)
-{
-    double h = x[i + 1] - x[i];
-    double A = (x[i + 1] - z) / h, B = (z - x[i]) / h;
-    double m0 = m[i], m1 = m[i + 1];
-    if (r)
-        *r = A * y[i] + B * y[i + 1] + ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
-    if (rz)
-        *rz = (y[i + 1] - y[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
-              (3.0 * B * B - 1.0) * h * m1 / 6.0;
-    if (rzz) *rzz = A * m0 + B * m1;
-}
-
 static void spline_eval(const geometry *g, double z, double *r, double *rz, double *rzz)
 {
-    cubic_eval(g->kz, g->kr, g->km, knot_interval(g->kz, g->n, z), z, r, rz, rzz);
-}
-
-double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
-                           double *xmin)
-{
-    /* dr/dB, B = (z - x_i) / h in [0, 1], is the quadratic qa B^2 + qb B + qc */
-    double h = x[i + 1] - x[i], h2 = h * h;
-    double qa = 0.5 * h2 * (m[i + 1] - m[i]), qb = h2 * m[i];
-    double qc = (y[i + 1] - y[i]) - h2 * (2.0 * m[i] + m[i + 1]) / 6.0;
-    double cand[4] = {0.0, 1.0, -1.0, -1.0};
-    if (qa != 0.0) {
-        double disc = qb * qb - 4.0 * qa * qc;
-        if (disc >= 0.0) {
-            /* the cancellation-free pair of roots */
-            double q = -0.5 * (qb + copysign(sqrt(disc), qb));
-            cand[2] = q / qa;
-            if (q != 0.0) cand[3] = qc / q;
-        }
-    } else if (qb != 0.0) {
-        cand[2] = -qc / qb;
-    }
-    double best = HUGE_VAL, where = x[i];
-    for (int k = 0; k < 4; k++) {
-        if (!(cand[k] >= 0.0 && cand[k] <= 1.0)) continue;
-        double z = x[i] + cand[k] * h, r = k == 0 ? y[i] : k == 1 ? y[i + 1] : NAN;
-        if (k >= 2) cubic_eval(x, y, m, i, z, &r, NULL, NULL);
-        if (r < best) best = r, where = k == 1 ? x[i + 1] : z;
-    }
-    if (xmin) *xmin = where;
-    return best;
+    spline_cubic(g->kz, g->kr, g->km, knot_interval(g->kz, g->n, z), z, r, rz, rzz);
 }
 
 /* The polyline piece i (ks[i] <= t <= ks[i+1]) at t, clamped to [0, S]:
@@ -222,47 +177,6 @@ double geometry_t_of_s(const geometry *g, double s)
         if (fabs(dt) < 1e-15 * (1.0 + fabs(t))) break;
     }
     return t;
-}
-
-/* The not-a-knot conditions eliminate m[0] and m[n-1] from the first and
-   last interior equations; the rest is a tridiagonal solve. */
-int spline_not_a_knot(size_t n, const double *x, const double *y, double *km)
-{
-    size_t m = n - 2;
-    double *h = malloc((n - 1) * sizeof *h);
-    double *lo = malloc(m * sizeof *lo), *di = malloc(m * sizeof *di);
-    double *up = malloc(m * sizeof *up), *rhs = malloc(m * sizeof *rhs);
-    if (!h || !lo || !di || !up || !rhs) {
-        free(h), free(lo), free(di), free(up), free(rhs);
-        return CANOPY_ENOMEM;
-    }
-    for (size_t i = 0; i + 1 < n; i++)
-        h[i] = x[i + 1] - x[i];
-    for (size_t k = 0; k < m; k++) {
-        size_t i = k + 1;
-        lo[k] = h[i - 1];
-        di[k] = 2.0 * (h[i - 1] + h[i]);
-        up[k] = h[i];
-        rhs[k] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
-    }
-    /* km[0] = (1 + h0/h1) km[1] - (h0/h1) km[2], and mirrored at the end */
-    double q0 = h[0] / h[1], q1 = h[n - 2] / h[n - 3];
-    di[0] += h[0] * (1.0 + q0);
-    up[0] -= h[0] * q0;
-    di[m - 1] += h[n - 2] * (1.0 + q1);
-    lo[m - 1] -= h[n - 2] * q1;
-    for (size_t k = 1; k < m; k++) { /* Thomas algorithm */
-        double w = lo[k] / di[k - 1];
-        di[k] -= w * up[k - 1];
-        rhs[k] -= w * rhs[k - 1];
-    }
-    km[m] = rhs[m - 1] / di[m - 1];
-    for (size_t k = m - 1; k-- > 0;)
-        km[k + 1] = (rhs[k] - up[k] * km[k + 2]) / di[k];
-    km[0] = (1.0 + q0) * km[1] - q0 * km[2];
-    km[n - 1] = (1.0 + q1) * km[n - 2] - q1 * km[n - 3];
-    free(h), free(lo), free(di), free(up), free(rhs);
-    return CANOPY_SUCCESS;
 }
 
 /* Tabulates t(s) and dt/ds = 1/|x'(t)| at uniform s: marching node to node,

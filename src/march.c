@@ -514,11 +514,14 @@ int march_solve(canopy_solver *S, double P, canopy_result *res)
     clock_t c0 = clock();
     S->errmsg[0] = 0;
     /* the grid is uniform in z (Section 3.2): a flat part has no extent in z */
-    if (S->geo.type == SHAPE_POLYLINE)
+    if (S->geo.type == SHAPE_POLYLINE) {
+        static const char *const knot_words[] = {"meridian", "flat", "cone", "extended_skirt"};
+        int k = S->scene->shape_type - SHAPE_MERIDIAN;
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED,
-                         "solver.method = march does not support [shape] type = meridian, flat, "
-                         "cone or extended_skirt (its grid is uniform in z); use auto, single "
-                         "or multiple");
+                         "solver.method = march: [shape] type = %s is unsupported (the march's "
+                         "grid is uniform in z); use solver.method = auto, single or multiple",
+                         k >= 0 && k < 4 ? knot_words[k] : "?");
+    }
     int st = march_setup(S);
     if (st != CANOPY_SUCCESS) return st;
     struct march_state *ms = S->march;

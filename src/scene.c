@@ -6,7 +6,11 @@
  * the file parser and canopy_scene_set share one code path and one set of
  * messages. Data files (shape and pressure tables) are read by
  * canopy_scene_validate, not when their path is set, so that --set can
- * replace a path before a missing file matters.
+ * replace a path before a missing file matters. Validation checks the
+ * interpolant a solver will use, not only the rows: the cubic spline of an
+ * r(z) table must keep r > 0 between its rows too (its minimum on every
+ * interval is found exactly), and the rows of a meridian file are joined by
+ * straight pieces.
  */
 /* The XSI strerror_r (not the GNU one): strerror is not thread-safe. */
 #define _POSIX_C_SOURCE 200809L
@@ -821,6 +825,94 @@ static int check_pressure_table(const canopy_scene *sc, const int *lines, char *
     if (!nonzero)
         return set_error(err, CANOPY_EINVAL, "%s = '%s': f is zero everywhere", label, path);
     return CANOPY_SUCCESS;
+}
+
+/* ---- the spline of type = table (geometry.c interpolates with it) ---------- */
+
+/* The not-a-knot conditions eliminate m[0] and m[n-1] from the first and
+   last interior equations; the rest is a tridiagonal solve. */
+int spline_not_a_knot(size_t n, const double *x, const double *y, double *km)
+{
+    size_t m = n - 2;
+    double *h = malloc((n - 1) * sizeof *h);
+    double *lo = malloc(m * sizeof *lo), *di = malloc(m * sizeof *di);
+    double *up = malloc(m * sizeof *up), *rhs = malloc(m * sizeof *rhs);
+    if (!h || !lo || !di || !up || !rhs) {
+        free(h), free(lo), free(di), free(up), free(rhs);
+        return CANOPY_ENOMEM;
+    }
+    for (size_t i = 0; i + 1 < n; i++)
+        h[i] = x[i + 1] - x[i];
+    for (size_t k = 0; k < m; k++) {
+        size_t i = k + 1;
+        lo[k] = h[i - 1];
+        di[k] = 2.0 * (h[i - 1] + h[i]);
+        up[k] = h[i];
+        rhs[k] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
+    }
+    /* km[0] = (1 + h0/h1) km[1] - (h0/h1) km[2], and mirrored at the end */
+    double q0 = h[0] / h[1], q1 = h[n - 2] / h[n - 3];
+    di[0] += h[0] * (1.0 + q0);
+    up[0] -= h[0] * q0;
+    di[m - 1] += h[n - 2] * (1.0 + q1);
+    lo[m - 1] -= h[n - 2] * q1;
+    for (size_t k = 1; k < m; k++) { /* Thomas algorithm */
+        double w = lo[k] / di[k - 1];
+        di[k] -= w * up[k - 1];
+        rhs[k] -= w * rhs[k - 1];
+    }
+    km[m] = rhs[m - 1] / di[m - 1];
+    for (size_t k = m - 1; k-- > 0;)
+        km[k + 1] = (rhs[k] - up[k] * km[k + 2]) / di[k];
+    km[0] = (1.0 + q0) * km[1] - q0 * km[2];
+    km[n - 1] = (1.0 + q1) * km[n - 2] - q1 * km[n - 3];
+    free(h), free(lo), free(di), free(up), free(rhs);
+    return CANOPY_SUCCESS;
+}
+
+/* The cubic of interval i at z, with its first and second derivatives. */
+void spline_cubic(const double *x, const double *y, const double *m, size_t i, double z, double *r,
+                  double *rz, double *rzz)
+{
+    double h = x[i + 1] - x[i];
+    double A = (x[i + 1] - z) / h, B = (z - x[i]) / h;
+    double m0 = m[i], m1 = m[i + 1];
+    if (r)
+        *r = A * y[i] + B * y[i + 1] + ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
+    if (rz)
+        *rz = (y[i + 1] - y[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
+              (3.0 * B * B - 1.0) * h * m1 / 6.0;
+    if (rzz) *rzz = A * m0 + B * m1;
+}
+
+double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
+                           double *xmin)
+{
+    /* dr/dB, B = (z - x_i) / h in [0, 1], is the quadratic qa B^2 + qb B + qc */
+    double h = x[i + 1] - x[i], h2 = h * h;
+    double qa = 0.5 * h2 * (m[i + 1] - m[i]), qb = h2 * m[i];
+    double qc = (y[i + 1] - y[i]) - h2 * (2.0 * m[i] + m[i + 1]) / 6.0;
+    double cand[4] = {0.0, 1.0, -1.0, -1.0};
+    if (qa != 0.0) {
+        double disc = qb * qb - 4.0 * qa * qc;
+        if (disc >= 0.0) {
+            /* the cancellation-free pair of roots */
+            double q = -0.5 * (qb + copysign(sqrt(disc), qb));
+            cand[2] = q / qa;
+            if (q != 0.0) cand[3] = qc / q;
+        }
+    } else if (qb != 0.0) {
+        cand[2] = -qc / qb;
+    }
+    double best = HUGE_VAL, where = x[i];
+    for (int k = 0; k < 4; k++) {
+        if (!(cand[k] >= 0.0 && cand[k] <= 1.0)) continue;
+        double z = x[i] + cand[k] * h, r = k == 0 ? y[i] : k == 1 ? y[i + 1] : NAN;
+        if (k >= 2) spline_cubic(x, y, m, i, z, &r, NULL, NULL);
+        if (r < best) best = r, where = k == 1 ? x[i + 1] : z;
+    }
+    if (xmin) *xmin = where;
+    return best;
 }
 
 /* ---- validation ---------------------------------------------------------------- */

@@ -404,8 +404,12 @@ static const struct {
     {"[load]\nP = inf\n", "scene.ini:2: [load] P = inf: must be a finite number"},
     {"[load]\nP = 1e999\n", "scene.ini:2: [load] P = 1e999: must be a finite number"},
     {"[load]\nP =\n", "scene.ini:2: [load] P = : empty value"},
-    {"[shape]\ntype = cone\n", "scene.ini:2: [shape] type = cone: must be one of parabola, "
-                               "ellipse, table"},
+    {"[shape]\ntype = cylinder\n", "scene.ini:2: [shape] type = cylinder: must be one of "
+                                   "parabola, ellipse, table, meridian, flat, cone, "
+                                   "extended_skirt"},
+    {"[shape]\nangle = 90\n", "scene.ini:2: [shape] angle = 90: must lie in [0, 90)"},
+    {"[shape]\nskirt_angle = -1\n", "scene.ini:2: [shape] skirt_angle = -1: must lie in [0, 90)"},
+    {"[shape]\nvent = 0\n", "scene.ini:2: [shape] vent = 0: must be positive"},
     {"[material]\nmodel = mooney\n", "[material] model = mooney: must be one of hooke, neo-hooke"},
     {"[pressure]\ndistribution = linear\n",
      "[pressure] distribution = linear: must be one of uniform, table"},
@@ -468,7 +472,18 @@ static const struct {
     {"solver.march_delta1", "1", "must lie in (0, 1)"},
     {"solver.march_delta1", "0", "must lie in (0, 1)"},
     {"solver.march_delta2", "1.5", "must lie in (0, 1)"},
-    {"shape.type", "Parabola", "must be one of parabola, ellipse, table"},
+    {"shape.type", "Parabola",
+     "must be one of parabola, ellipse, table, meridian, flat, cone, "
+     "extended_skirt"},
+    {"shape.type", "extended-skirt", "must be one of"},
+    {"shape.radius", "0", "must be positive"},
+    {"shape.radius", "nan", "must be a finite number"},
+    {"shape.vent", "-0.1", "must be positive"},
+    {"shape.angle", "90", "must lie in [0, 90)"},
+    {"shape.angle", "-1e-9", "must lie in [0, 90)"},
+    {"shape.skirt_length", "0", "must be positive"},
+    {"shape.skirt_angle", "90", "must lie in [0, 90)"},
+    {"shape.skirt_angle", "x", "not a number"},
     {"shape.file", "  ", "empty value"},
 };
 
@@ -573,7 +588,34 @@ static canopy_scene *validate_text(const char *text, int *status)
 static const struct {
     const char *text, *want;
 } bad_scenes[] = {
-    {"[cords]\nlength = 2\n", "[shape] type is required (one of parabola, ellipse, table)"},
+    {"[cords]\nlength = 2\n", "[shape] type is required (one of parabola, ellipse, table, "
+                              "meridian, flat, cone, extended_skirt)"},
+    {"[shape]\ntype = meridian\n[cords]\nlength = 2\n",
+     "[shape] file is required for type = meridian"},
+    {"[shape]\ntype = flat\nvent = 0.1\n[cords]\nlength = 2\n",
+     "[shape] radius is required for type = flat"},
+    {"[shape]\ntype = flat\nradius = 1\n[cords]\nlength = 2\n",
+     "[shape] vent is required for type = flat"},
+    {"[shape]\ntype = flat\nradius = 1\nvent = 1\n[cords]\nlength = 2\n",
+     "[shape] vent = 1 must be smaller than radius = 1 (type = flat)"},
+    {"[shape]\ntype = cone\nradius = 1\nvent = 0.1\n[cords]\nlength = 2\n",
+     "[shape] angle is required for type = cone"},
+    {"[shape]\ntype = cone\nradius = 1\nvent = 2\nangle = 10\n[cords]\nlength = 2\n",
+     "[shape] vent = 2 must be smaller than radius = 1 (type = cone)"},
+    {"[shape]\ntype = extended_skirt\nradius = 1\nvent = 0.1\nskirt_angle = 10\n"
+     "[cords]\nlength = 2\n",
+     "[shape] skirt_length is required for type = extended_skirt"},
+    {"[shape]\ntype = extended_skirt\nradius = 1\nvent = 0.1\nskirt_length = 0.1\n"
+     "[cords]\nlength = 2\n",
+     "[shape] skirt_angle is required for type = extended_skirt"},
+    {"[shape]\ntype = extended_skirt\nvent = 0.1\nskirt_length = 0.1\nskirt_angle = 1\n"
+     "[cords]\nlength = 2\n",
+     "[shape] radius is required for type = extended_skirt"},
+    /* the band leans inward past the axis: r(0) = 1 - 2 sin 60 < 0 */
+    {"[shape]\ntype = extended_skirt\nradius = 1\nvent = 0.1\nskirt_length = 2\n"
+     "skirt_angle = 60\n[cords]\nlength = 2\n",
+     "[shape] skirt_length = 2 at skirt_angle = 60 puts the skirt at r = -0.732051"},
+    {"[shape]\ntype = flat\nradius = 1\nvent = 0.1\n", "[cords] length is required"},
     {"[shape]\ntype = parabola\na = -1\nb = 0\nc = 1\nheight = 1\n", "[cords] length is required"},
     {"[shape]\ntype = parabola\nb = 0\nc = 1\nheight = 1\n[cords]\nlength = 2\n",
      "[shape] a is required for type = parabola"},
@@ -856,6 +898,187 @@ START_TEST(cord_length_should_exceed_the_table_skirt_radius)
 }
 END_TEST
 
+/* ---- knot shapes: meridian files, flat, cone, extended skirt ----------------- */
+
+START_TEST(knot_shape_keys_should_be_read_from_a_scene_file)
+{
+    int st;
+    canopy_scene *sc = load_text("[shape]\ntype = extended_skirt\nradius = 2\nvent = 0.25\n"
+                                 "angle = 15\nskirt_length = 0.3\nskirt_angle = 12.5\n"
+                                 "[cords]\nlength = 3\n",
+                                 &st);
+    ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    ck_assert_int_eq(sc->shape_type, SHAPE_EXTENDED_SKIRT);
+    ck_assert_close(sc->radius, 2.0, 1e-12, 1e-14);
+    ck_assert_close(sc->vent, 0.25, 1e-12, 1e-14);
+    ck_assert_close(sc->angle, 15.0, 1e-12, 1e-14);
+    ck_assert_close(sc->skirt_length, 0.3, 1e-12, 1e-14);
+    ck_assert_close(sc->skirt_angle, 12.5, 1e-12, 1e-14);
+    ck_assert_msg(canopy_scene_validate(sc) == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    set(sc, "shape.type", "flat");
+    ck_assert_int_eq(sc->shape_type, SHAPE_FLAT);
+    set(sc, "shape.type", "cone");
+    ck_assert_int_eq(sc->shape_type, SHAPE_CONE);
+    set(sc, "shape.type", "meridian");
+    ck_assert_int_eq(sc->shape_type, SHAPE_MERIDIAN);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(alloc_should_leave_the_knot_shape_keys_unset)
+{
+    canopy_scene *sc = canopy_scene_alloc();
+    ck_assert(isnan(sc->radius) && isnan(sc->vent) && isnan(sc->angle));
+    ck_assert(isnan(sc->skirt_length) && isnan(sc->skirt_angle));
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* Valid knot shapes, with cords no longer than the skirt radius: only L > 0
+   is checked for them (a wrinkled skirt has lambda_theta0 < 1). */
+static const char *const good_knot_scenes[] = {
+    "[shape]\ntype = flat\nradius = 1\nvent = 0.1\n[cords]\nlength = 1\n",
+    "[shape]\ntype = flat\nradius = 1\nvent = 0.999\n[cords]\nlength = 0.5\n",
+    "[shape]\ntype = cone\nradius = 1\nvent = 0.1\nangle = 0\n[cords]\nlength = 2\n",
+    "[shape]\ntype = cone\nradius = 1\nvent = 0.1\nangle = 89.9\n[cords]\nlength = 1\n",
+    "[shape]\ntype = extended_skirt\nradius = 1\nvent = 0.1\nskirt_length = 0.1\n"
+    "skirt_angle = 12.5\n[cords]\nlength = 0.9\n",
+    "[shape]\ntype = extended_skirt\nradius = 1\nvent = 0.1\nskirt_length = 5\n"
+    "skirt_angle = 0\n[cords]\nlength = 2\n",
+    /* keys of the other types are ignored, as they are for parabola and ellipse */
+    "[shape]\ntype = flat\nradius = 1\nvent = 0.1\nangle = 30\na = 1\n[cords]\nlength = 2\n",
+};
+
+START_TEST(knot_shapes_should_validate_with_cords_as_short_as_the_skirt)
+{
+    int st;
+    canopy_scene *sc = validate_text(good_knot_scenes[_i], &st);
+    ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    canopy_scene_free(sc);
+}
+END_TEST
+
+static const char *const MERIDIAN_SCENE = "[shape]\ntype = meridian\nfile = m.dat\n"
+                                          "[cords]\nlength = 1\n";
+
+START_TEST(meridian_file_should_be_read_as_rows_r_z)
+{
+    write_file("m.dat", "# r z\n1 0\n\n1.1 0.2 # the corner\n0.1 0.2\n");
+    int st;
+    canopy_scene *sc = validate_text(MERIDIAN_SCENE, &st);
+    ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    ck_assert_uint_eq(sc->shape_table.n, 3);
+    ck_assert_close(sc->shape_table.x[1], 1.1, 1e-12, 1e-14); /* r */
+    ck_assert_close(sc->shape_table.y[1], 0.2, 1e-12, 1e-14); /* z */
+    ck_assert(isnan(sc->height));
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(meridian_file_ending_on_the_axis_should_validate)
+{
+    /* a canopy without a vent: valid as a scene, the solver says whether it
+       supports it */
+    write_file("m.dat", "1 0\n0.5 0.5\n0 0.6\n");
+    int st;
+    canopy_scene *sc = validate_text(MERIDIAN_SCENE, &st);
+    ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    canopy_scene_free(sc);
+}
+END_TEST
+
+static const struct {
+    const char *rows, *want;
+} bad_meridians[] = {
+    {"# nothing\n", "m.dat': needs at least 2 rows 'r z' (skirt to vent), found none"},
+    {"# r z\n1 0\n", "m.dat:2: [shape] file: needs at least 2 rows 'r z' (skirt to vent), found 1"},
+    {"0 0\n0.5 0.5\n", "m.dat:1: [shape] file: r = 0 at z = 0: r must be positive"},
+    {"1 0\n0 0.5\n0.1 0.6\n", "m.dat:2: [shape] file: r = 0 at z = 0.5: r must be positive"},
+    {"1 0\n-0.5 0.5\n0.1 0.6\n", "m.dat:2: [shape] file: r = -0.5 at z = 0.5"},
+    {"1 0\n0.5 0.5\n-0.1 0.6\n", "m.dat:3: [shape] file: r = -0.1 at the last row must be >= 0"},
+    {"1 0\nnan 0.5\n0.1 0.6\n", "m.dat:2: [shape] file: numbers must be finite"},
+    {"1 0\n0.5 -inf\n", "m.dat:2: [shape] file: numbers must be finite"},
+    {"1 0\n# comment\n1 0\n0.1 0\n",
+     "m.dat:3: [shape] file: the row r = 1, z = 0 repeats the previous row"},
+    {"1 0\n0.5 0.5\n0.5 0.5\n", "m.dat:3: [shape] file: the row r = 0.5, z = 0.5 repeats"},
+    {"1 0\n0.5 x\n", "m.dat:2: [shape] file: expected two numbers 'r z', got '0.5 x'"},
+    {"1 0 0\n0.5 0\n", "m.dat:1: [shape] file: expected two numbers 'r z'"},
+};
+
+START_TEST(bad_meridian_file_should_be_rejected_naming_file_line_and_reason)
+{
+    write_file("m.dat", bad_meridians[_i].rows);
+    int st;
+    canopy_scene *sc = validate_text(MERIDIAN_SCENE, &st);
+    ck_assert_int_eq(st, CANOPY_EINVAL);
+    ck_assert_errmsg_has(sc, bad_meridians[_i].want);
+    ck_assert_uint_eq(sc->shape_table.n, 0);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(missing_meridian_file_should_be_an_io_error_naming_key_and_path)
+{
+    int st;
+    canopy_scene *sc = validate_text(MERIDIAN_SCENE, &st);
+    ck_assert_int_eq(st, CANOPY_EIO);
+    ck_assert_errmsg_has(sc, "[shape] file = '");
+    ck_assert_errmsg_has(sc, "m.dat': cannot open: ");
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(table_whose_spline_crosses_the_axis_should_be_rejected_naming_the_interval)
+{
+    /* an extended skirt written as r(z): every row has r > 0, but the
+       spline dips to r = -0.65 between the first two rows */
+    write_file("shape.dat", "# z r\n0 0.978\n0.05 0.989\n0.0976 1\n0.1 0.6\n0.15 0.3\n0.2 0.1\n");
+    int st;
+    canopy_scene *sc = validate_text(TABLE_SCENE, &st);
+    ck_assert_int_eq(st, CANOPY_EINVAL);
+    ck_assert_errmsg_has(sc, "shape.dat:2: [shape] file: the cubic spline through the rows "
+                             "reaches r = -0.649");
+    ck_assert_errmsg_has(sc, "between this row (z = 0) and the next (z = 0.05)");
+    ck_assert_uint_eq(sc->shape_table.n, 0);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(table_whose_spline_stays_off_the_axis_should_validate)
+{
+    /* the spline through these rows of r = 1 - z^2 is the parabola itself,
+       down to its apex at the last row */
+    write_file("shape.dat", SHAPE_ROWS);
+    int st;
+    canopy_scene *sc = validate_text(TABLE_SCENE, &st);
+    ck_assert_msg(st == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+    double m[5], zmin;
+    ck_assert_int_eq(spline_not_a_knot(5, sc->shape_table.x, sc->shape_table.y, m), 0);
+    ck_assert_close(m[2], -2.0, 1e-12, 1e-12);
+    ck_assert_close(spline_interval_min(sc->shape_table.x, sc->shape_table.y, m, 3, &zmin), 0.0,
+                    0.0, 1e-15);
+    ck_assert_close(zmin, 1.0, 0.0, 1e-15);
+    ck_assert_close(spline_interval_min(sc->shape_table.x, sc->shape_table.y, m, 1, &zmin), 0.75,
+                    0.0, 1e-15);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(spline_minimum_should_be_found_inside_an_interval)
+{
+    /* y = (x - 1.3)^2 - 0.01 on knots 0..4 (a not-a-knot spline reproduces
+       a quadratic): the minimum -0.01 lies at 1.3, inside [1, 2] */
+    double x[5] = {0, 1, 2, 3, 4}, y[5], m[5], xmin;
+    for (int i = 0; i < 5; i++)
+        y[i] = (x[i] - 1.3) * (x[i] - 1.3) - 0.01;
+    ck_assert_int_eq(spline_not_a_knot(5, x, y, m), 0);
+    ck_assert_close(spline_interval_min(x, y, m, 1, &xmin), -0.01, 0.0, 1e-14);
+    ck_assert_close(xmin, 1.3, 0.0, 1e-12);
+    ck_assert_close(spline_interval_min(x, y, m, 2, &xmin), y[2], 0.0, 1e-15);
+    ck_assert_close(xmin, 2.0, 0.0, 0.0);
+}
+END_TEST
+
 static const char *const PRESSURE_SCENE = "[shape]\ntype = parabola\na = -1\nb = 0\nc = 1\n"
                                           "height = 1\n[cords]\nlength = 2\n"
                                           "[pressure]\ndistribution = table\ntable = p.dat\n";
@@ -1018,6 +1241,18 @@ static Suite *scene_suite(void)
                         NELEM(bad_shape_tables));
     tcase_add_test(tc, table_height_should_match_the_last_z);
     tcase_add_test(tc, cord_length_should_exceed_the_table_skirt_radius);
+    tcase_add_test(tc, knot_shape_keys_should_be_read_from_a_scene_file);
+    tcase_add_test(tc, alloc_should_leave_the_knot_shape_keys_unset);
+    tcase_add_loop_test(tc, knot_shapes_should_validate_with_cords_as_short_as_the_skirt, 0,
+                        NELEM(good_knot_scenes));
+    tcase_add_test(tc, meridian_file_should_be_read_as_rows_r_z);
+    tcase_add_test(tc, meridian_file_ending_on_the_axis_should_validate);
+    tcase_add_loop_test(tc, bad_meridian_file_should_be_rejected_naming_file_line_and_reason, 0,
+                        NELEM(bad_meridians));
+    tcase_add_test(tc, missing_meridian_file_should_be_an_io_error_naming_key_and_path);
+    tcase_add_test(tc, table_whose_spline_crosses_the_axis_should_be_rejected_naming_the_interval);
+    tcase_add_test(tc, table_whose_spline_stays_off_the_axis_should_validate);
+    tcase_add_test(tc, spline_minimum_should_be_found_inside_an_interval);
     tcase_add_test(tc, pressure_table_should_be_read);
     tcase_add_test(tc, uniform_pressure_should_ignore_a_table_path);
     tcase_add_loop_test(tc, bad_pressure_table_should_be_rejected_naming_file_and_line, 0,

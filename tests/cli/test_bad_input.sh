@@ -139,7 +139,7 @@ fi
 bad_value eh_text Eh abc "not a number"
 bad_value nu_trailing_junk nu 0.5x "not a number"
 bad_value length_two_numbers length "4 5" "not a number"
-bad_value type_unknown type cone "must be one of"
+bad_value type_unknown type cylinder "must be one of"
 bad_value max_iterations_fraction max_iterations 2.5 "integer"
 bad_value max_iterations_text max_iterations ten "not a number"
 bad_set eh_text material.Eh abc "not a number"
@@ -246,6 +246,83 @@ mkdir table_dir.dat
 table_scene table_dir
 expect scene_table_file_a_directory_should_exit_2_naming_key_and_file 2 \
     "[shape] file|table_dir.dat" solve table_dir.ini
+
+# ---- knot shapes: meridian files, flat, cone, extended skirt ---------------------
+# knot_scene NAME SHAPE_LINES...: a soft flat-family scene whose [shape] holds
+# the given lines.
+knot_scene() {
+    local name=$1
+    shift
+    {
+        echo "; $name"
+        echo "[shape]"
+        printf '%s\n' "$@"
+        echo "[cords]"
+        echo "length = 2"
+        echo "[material]"
+        echo "Eh = 1"
+        echo "[load]"
+        echo "P = 1"
+    } >"$name.ini"
+}
+meridian_scene() { knot_scene "$1" "type = meridian" "file = $1.dat"; }
+printf '# r z\n1 0\n0 0.5\n0.1 0.6\n' >m_r_zero.dat
+meridian_scene m_r_zero
+expect scene_meridian_with_r_zero_inside_should_exit_2_naming_file_line_and_reason 2 \
+    "m_r_zero.dat:3:|[shape] file|r must be positive" solve m_r_zero.ini
+printf '1 0\n-0.5 0.5\n0.1 0.6\n' >m_r_negative.dat
+meridian_scene m_r_negative
+expect scene_meridian_with_r_negative_should_exit_2_naming_file_line_and_reason 2 \
+    "m_r_negative.dat:2:|[shape] file|r must be positive" solve m_r_negative.ini
+printf '1 0\nnan 0.5\n0.1 0.6\n' >m_nan.dat
+meridian_scene m_nan
+expect scene_meridian_with_nan_should_exit_2_naming_file_line_and_reason 2 \
+    "m_nan.dat:2:|[shape] file|finite" solve m_nan.ini
+printf '# only the skirt\n1 0\n' >m_one_row.dat
+meridian_scene m_one_row
+expect scene_meridian_with_one_row_should_exit_2_naming_file_line_and_reason 2 \
+    "m_one_row.dat:2:|[shape] file|at least 2 rows" solve m_one_row.ini
+printf '1 0\n0.5 0\n0.5 0\n0.1 0\n' >m_repeated.dat
+meridian_scene m_repeated
+expect scene_meridian_with_a_repeated_row_should_exit_2_naming_file_line_and_reason 2 \
+    "m_repeated.dat:3:|[shape] file|repeats the previous row" solve m_repeated.ini
+knot_scene m_missing "type = meridian" "file = none.dat"
+expect scene_meridian_file_missing_should_exit_2_naming_key_and_file 2 \
+    "[shape] file|none.dat" solve m_missing.ini
+printf '1 0\n0.5 0.5\n0 0.6\n' >m_apex.dat
+meridian_scene m_apex
+expect scene_meridian_without_a_vent_should_exit_2_naming_the_reason 2 \
+    "r(Z) = 0|without a hole" solve m_apex.ini
+# an extended skirt written as an r(z) table: every row has r > 0, the spline
+# between the first two rows does not
+printf '# z r\n0 0.978\n0.05 0.989\n0.0976 1\n0.1 0.6\n0.15 0.3\n0.2 0.1\n' >spline_dip.dat
+knot_scene spline_dip "type = table" "file = spline_dip.dat"
+expect scene_table_whose_spline_crosses_the_axis_should_exit_2_naming_file_line_and_reason 2 \
+    "spline_dip.dat:2:|[shape] file|cubic spline|r must stay positive" solve spline_dip.ini
+knot_scene flat_wide_vent "type = flat" "radius = 1" "vent = 1.5"
+expect scene_flat_with_vent_wider_than_radius_should_exit_2_naming_the_key 2 \
+    "[shape] vent = 1.5|radius = 1" solve flat_wide_vent.ini
+knot_scene flat_no_vent "type = flat" "radius = 1"
+expect scene_flat_without_vent_should_exit_2_naming_the_key 2 "[shape] vent is required" \
+    solve flat_no_vent.ini
+knot_scene cone_steep "type = cone" "radius = 1" "vent = 0.1" "angle = 90"
+expect scene_cone_at_90_degrees_should_exit_2_naming_file_line_and_key 2 \
+    "cone_steep.ini:6:|[shape] angle = 90|[0, 90)" solve cone_steep.ini
+knot_scene skirt_past_axis "type = extended_skirt" "radius = 1" "vent = 0.1" \
+    "skirt_length = 2" "skirt_angle = 60"
+expect scene_extended_skirt_past_the_axis_should_exit_2_naming_the_keys 2 \
+    "[shape] skirt_length = 2|skirt_angle = 60|must be positive" solve skirt_past_axis.ini
+knot_scene flat_good "type = flat" "radius = 1" "vent = 0.1"
+expect set_skirt_angle_negative_should_exit_2_naming_the_key 2 \
+    "--set shape.skirt_angle=-5|[0, 90)" solve flat_good.ini --set shape.skirt_angle=-5
+expect march_on_a_flat_disk_should_exit_2_as_unsupported 2 \
+    "solver.method = march|type = flat is unsupported" solve flat_good.ini --set solver.method=march
+run solve flat_good.ini --set solver.method=march --json
+if [ "$rc" -eq 2 ] && [ "${out#*\"unsupported\"}" != "$out" ]; then
+    pass march_on_a_flat_disk_should_report_status_unsupported
+else
+    fail march_on_a_flat_disk_should_report_status_unsupported "rc=$rc: $out"
+fi
 
 pressure_scene() { scene "$1" distribution=table table="$1.dat"; }
 printf '0.1 1\n1 1\n' >p_late.dat
