@@ -6,7 +6,11 @@
  * the file parser and canopy_scene_set share one code path and one set of
  * messages. Data files (shape and pressure tables) are read by
  * canopy_scene_validate, not when their path is set, so that --set can
- * replace a path before a missing file matters.
+ * replace a path before a missing file matters. Validation checks the
+ * interpolant a solver will use, not only the rows: the cubic spline of an
+ * r(z) table must keep r > 0 between its rows too (its minimum on every
+ * interval is found exactly), and the rows of a meridian file are joined by
+ * straight pieces.
  */
 /* The XSI strerror_r (not the GNU one): strerror is not thread-safe. */
 #define _POSIX_C_SOURCE 200809L
@@ -20,6 +24,7 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +38,10 @@
 
 /* Points of the grid on which r(z) > 0 is checked for analytic shapes. */
 #define SHAPE_GRID 2000
+
+/* A spline minimum within this fraction of the last interval's length from a
+   last row with r = 0 is the apex itself, not a dip below the axis. */
+#define APEX_TOUCH 1e-9
 
 /* Longest row of a data file. */
 #define TABLE_LINE 1024
@@ -51,7 +60,9 @@ struct key {
     int base;                 /* K_ENUM: value of words[0] */
 };
 
-static const char *const shape_words[] = {"parabola", "ellipse", "table", NULL};
+/* In the order of enum shape_type from SHAPE_PARABOLA. */
+static const char *const shape_words[] = {"parabola", "ellipse", "table",          "meridian",
+                                          "flat",     "cone",    "extended_skirt", NULL};
 static const char *const model_words[] = {"hooke", "neo-hooke", NULL};
 static const char *const dist_words[] = {"uniform", "table", NULL};
 static const char *const method_words[] = {"auto", "single", "multiple", "march", NULL};
@@ -66,6 +77,8 @@ static const char *const sections[] = {"shape", "cords", "material", "pressure",
 #define OPEN(a, b) (a), (b), 1, 1
 #define INTS(a, b) (a), (b), 0, 0
 #define NORANGE 0.0, 0.0, 0, 0
+/* [0, 90) degrees */
+#define DEGREES 0.0, 90.0, 0, 1
 
 static const struct key keys[] = {
     {"shape", "type", K_ENUM, OFF(shape_type), NORANGE, shape_words, SHAPE_PARABOLA},
@@ -78,6 +91,12 @@ static const struct key keys[] = {
     {"shape", "z0", K_REAL, OFF(z0), ANY, NULL, 0},
     {"shape", "height", K_REAL, OFF(height), POSITIVE, NULL, 0},
     {"shape", "file", K_PATH, OFF(shape_file), NORANGE, NULL, 0},
+    /* flat, cone and extended_skirt */
+    {"shape", "radius", K_REAL, OFF(radius), POSITIVE, NULL, 0},
+    {"shape", "vent", K_REAL, OFF(vent), POSITIVE, NULL, 0},
+    {"shape", "angle", K_REAL, OFF(angle), DEGREES, NULL, 0},
+    {"shape", "skirt_length", K_REAL, OFF(skirt_length), POSITIVE, NULL, 0},
+    {"shape", "skirt_angle", K_REAL, OFF(skirt_angle), DEGREES, NULL, 0},
     {"cords", "length", K_REAL, OFF(L), POSITIVE, NULL, 0},
     {"material", "model", K_ENUM, OFF(model), NORANGE, model_words, MAT_HOOKE},
     {"material", "Eh", K_REAL, OFF(Eh), POSITIVE, NULL, 0},
@@ -353,6 +372,7 @@ canopy_scene *canopy_scene_alloc(void)
     sc->shape_type = SHAPE_NONE;
     sc->a = sc->b = sc->c = sc->R = sc->z0 = NAN;
     sc->height = NAN;
+    sc->radius = sc->vent = sc->angle = sc->skirt_length = sc->skirt_angle = NAN;
     sc->L = NAN;
     sc->model = MAT_HOOKE;
     sc->Eh = 1.0;
@@ -731,6 +751,61 @@ static int check_shape_table(const canopy_scene *sc, const int *lines, char *err
             return set_error(err, CANOPY_EINVAL, "%s:%d: %s: r = %g at the last row must be >= 0",
                              path, lines[i], label, t->y[i]);
     }
+    /* The interpolant, not only the rows: where the rows turn sharply (a
+       corner written as rows) the spline overshoots and can cross the axis
+       between two rows. Its minimum on each interval is found exactly. */
+    double *m = malloc(t->n * sizeof *m);
+    if (!m || spline_not_a_knot(t->n, t->x, t->y, m) != CANOPY_SUCCESS) {
+        free(m);
+        return set_error(err, CANOPY_ENOMEM, "%s = '%s': out of memory", label, path);
+    }
+    int status = CANOPY_SUCCESS;
+    for (size_t i = 0; i + 1 < t->n && !status; i++) {
+        double zmin, rmin = spline_interval_min(t->x, t->y, m, i, &zmin);
+        /* an apex: r = 0 at the last row itself, where the minimum is */
+        int apex = i + 2 == t->n && t->y[i + 1] == 0.0 &&
+                   zmin >= t->x[i + 1] - APEX_TOUCH * (t->x[i + 1] - t->x[i]);
+        if (!(rmin > 0) && !apex)
+            status = set_error(err, CANOPY_EINVAL,
+                               "%s:%d: %s: the cubic spline through the rows reaches r = %.6g at "
+                               "z = %.6g, between this row (z = %g) and the next (z = %g): r "
+                               "must stay positive between rows (add rows there, or give the "
+                               "rows as type = meridian, linear between rows)",
+                               path, lines[i], label, rmin, zmin, t->x[i], t->x[i + 1]);
+    }
+    free(m);
+    return status;
+}
+
+/* Rows (r, z) of a meridian file, from the skirt to the vent. */
+static int check_meridian_rows(const canopy_scene *sc, const int *lines, char *err)
+{
+    const table *t = &sc->shape_table;
+    const char *path = sc->shape_file, *label = "[shape] file";
+    if (t->n == 0)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s = '%s': needs at least 2 rows 'r z' (skirt to vent), found none",
+                         label, path);
+    if (t->n == 1)
+        return set_error(err, CANOPY_EINVAL,
+                         "%s:%d: %s: needs at least 2 rows 'r z' (skirt to vent), found 1", path,
+                         lines[0], label);
+    for (size_t i = 0; i < t->n; i++) {
+        double r = t->x[i], z = t->y[i];
+        if (i > 0 && r == t->x[i - 1] && z == t->y[i - 1])
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: the row r = %g, z = %g repeats the previous row "
+                             "(consecutive rows must differ)",
+                             path, lines[i], label, r, z);
+        if (i + 1 < t->n && !(r > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "%s:%d: %s: r = %g at z = %g: r must be positive "
+                             "(only the last row, a canopy without a vent, may have r = 0)",
+                             path, lines[i], label, r, z);
+        if (i + 1 == t->n && r < 0)
+            return set_error(err, CANOPY_EINVAL, "%s:%d: %s: r = %g at the last row must be >= 0",
+                             path, lines[i], label, r);
+    }
     return CANOPY_SUCCESS;
 }
 
@@ -766,6 +841,94 @@ static int check_pressure_table(const canopy_scene *sc, const int *lines, char *
     if (!nonzero)
         return set_error(err, CANOPY_EINVAL, "%s = '%s': f is zero everywhere", label, path);
     return CANOPY_SUCCESS;
+}
+
+/* ---- the spline of type = table (geometry.c interpolates with it) ---------- */
+
+/* The not-a-knot conditions eliminate m[0] and m[n-1] from the first and
+   last interior equations; the rest is a tridiagonal solve. */
+int spline_not_a_knot(size_t n, const double *x, const double *y, double *km)
+{
+    size_t m = n - 2;
+    double *h = malloc((n - 1) * sizeof *h);
+    double *lo = malloc(m * sizeof *lo), *di = malloc(m * sizeof *di);
+    double *up = malloc(m * sizeof *up), *rhs = malloc(m * sizeof *rhs);
+    if (!h || !lo || !di || !up || !rhs) {
+        free(h), free(lo), free(di), free(up), free(rhs);
+        return CANOPY_ENOMEM;
+    }
+    for (size_t i = 0; i + 1 < n; i++)
+        h[i] = x[i + 1] - x[i];
+    for (size_t k = 0; k < m; k++) {
+        size_t i = k + 1;
+        lo[k] = h[i - 1];
+        di[k] = 2.0 * (h[i - 1] + h[i]);
+        up[k] = h[i];
+        rhs[k] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
+    }
+    /* km[0] = (1 + h0/h1) km[1] - (h0/h1) km[2], and mirrored at the end */
+    double q0 = h[0] / h[1], q1 = h[n - 2] / h[n - 3];
+    di[0] += h[0] * (1.0 + q0);
+    up[0] -= h[0] * q0;
+    di[m - 1] += h[n - 2] * (1.0 + q1);
+    lo[m - 1] -= h[n - 2] * q1;
+    for (size_t k = 1; k < m; k++) { /* Thomas algorithm */
+        double w = lo[k] / di[k - 1];
+        di[k] -= w * up[k - 1];
+        rhs[k] -= w * rhs[k - 1];
+    }
+    km[m] = rhs[m - 1] / di[m - 1];
+    for (size_t k = m - 1; k-- > 0;)
+        km[k + 1] = (rhs[k] - up[k] * km[k + 2]) / di[k];
+    km[0] = (1.0 + q0) * km[1] - q0 * km[2];
+    km[n - 1] = (1.0 + q1) * km[n - 2] - q1 * km[n - 3];
+    free(h), free(lo), free(di), free(up), free(rhs);
+    return CANOPY_SUCCESS;
+}
+
+/* The cubic of interval i at z, with its first and second derivatives. */
+void spline_cubic(const double *x, const double *y, const double *m, size_t i, double z, double *r,
+                  double *rz, double *rzz)
+{
+    double h = x[i + 1] - x[i];
+    double A = (x[i + 1] - z) / h, B = (z - x[i]) / h;
+    double m0 = m[i], m1 = m[i + 1];
+    if (r)
+        *r = A * y[i] + B * y[i + 1] + ((A * A * A - A) * m0 + (B * B * B - B) * m1) * h * h / 6.0;
+    if (rz)
+        *rz = (y[i + 1] - y[i]) / h - (3.0 * A * A - 1.0) * h * m0 / 6.0 +
+              (3.0 * B * B - 1.0) * h * m1 / 6.0;
+    if (rzz) *rzz = A * m0 + B * m1;
+}
+
+double spline_interval_min(const double *x, const double *y, const double *m, size_t i,
+                           double *xmin)
+{
+    /* dr/dB, B = (z - x_i) / h in [0, 1], is the quadratic qa B^2 + qb B + qc */
+    double h = x[i + 1] - x[i], h2 = h * h;
+    double qa = 0.5 * h2 * (m[i + 1] - m[i]), qb = h2 * m[i];
+    double qc = (y[i + 1] - y[i]) - h2 * (2.0 * m[i] + m[i + 1]) / 6.0;
+    double cand[4] = {0.0, 1.0, -1.0, -1.0};
+    if (qa != 0.0) {
+        double disc = qb * qb - 4.0 * qa * qc;
+        if (disc >= 0.0) {
+            /* the cancellation-free pair of roots */
+            double q = -0.5 * (qb + copysign(sqrt(disc), qb));
+            cand[2] = q / qa;
+            if (q != 0.0) cand[3] = qc / q;
+        }
+    } else if (qb != 0.0) {
+        cand[2] = -qc / qb;
+    }
+    double best = HUGE_VAL, where = x[i];
+    for (int k = 0; k < 4; k++) {
+        if (!(cand[k] >= 0.0 && cand[k] <= 1.0)) continue;
+        double z = x[i] + cand[k] * h, r = k == 0 ? y[i] : k == 1 ? y[i + 1] : NAN;
+        if (k >= 2) spline_cubic(x, y, m, i, z, &r, NULL, NULL);
+        if (r < best) best = r, where = k == 1 ? x[i + 1] : z;
+    }
+    if (xmin) *xmin = where;
+    return best;
 }
 
 /* ---- validation ---------------------------------------------------------------- */
@@ -836,6 +999,39 @@ static int check_analytic_shape(const canopy_scene *sc, char *err)
     return CANOPY_SUCCESS;
 }
 
+/* flat, cone and extended_skirt: the keys of the type, the vent inside the
+   skirt and, for the extended skirt, a skirt radius r(0) > 0. */
+static int check_knot_shape(const canopy_scene *sc, char *err)
+{
+    const char *type = word_of(shape_words, SHAPE_PARABOLA, sc->shape_type);
+    const char *names[4] = {"radius", "vent", "angle", "skirt_length"};
+    double vals[4] = {sc->radius, sc->vent, sc->angle, sc->skirt_length};
+    int nreq = 2;
+    if (sc->shape_type == SHAPE_CONE) nreq = 3;
+    if (sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        names[2] = "skirt_length", vals[2] = sc->skirt_length;
+        names[3] = "skirt_angle", vals[3] = sc->skirt_angle;
+        nreq = 4;
+    }
+    for (int i = 0; i < nreq; i++)
+        if (isnan(vals[i]))
+            return set_error(err, CANOPY_EINVAL, "[shape] %s is required for type = %s", names[i],
+                             type);
+    if (!(sc->vent < sc->radius))
+        return set_error(err, CANOPY_EINVAL,
+                         "[shape] vent = %g must be smaller than radius = %g (type = %s)", sc->vent,
+                         sc->radius, type);
+    if (sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        double r0 = sc->radius - sc->skirt_length * sin(sc->skirt_angle * M_PI / 180.0);
+        if (!(r0 > 0))
+            return set_error(err, CANOPY_EINVAL,
+                             "[shape] skirt_length = %g at skirt_angle = %g puts the skirt at r = "
+                             "%g: radius - skirt_length sin(skirt_angle) must be positive",
+                             sc->skirt_length, sc->skirt_angle, r0);
+    }
+    return CANOPY_SUCCESS;
+}
+
 /* A user curve must evaluate and keep r > 0 on [t0, t1] (a hole at the top:
    an apex needs the built-in ellipse). */
 static int check_user_shape(const canopy_scene *sc, double *r0, char *err)
@@ -889,9 +1085,11 @@ int canopy_scene_validate(canopy_scene *sc)
     table_free(&sc->shape_table);
     table_free(&sc->pressure_table);
 
-    if (sc->shape_type == SHAPE_NONE)
-        return set_error(err, CANOPY_EINVAL,
-                         "[shape] type is required (one of parabola, ellipse, table)");
+    if (sc->shape_type == SHAPE_NONE) {
+        char list[256];
+        list_words(list, sizeof list, shape_words, SIZE_MAX);
+        return set_error(err, CANOPY_EINVAL, "[shape] type is required (one of %s)", list);
+    }
     if (isnan(sc->L)) return set_error(err, CANOPY_EINVAL, "[cords] length is required");
 
     int status;
@@ -921,12 +1119,29 @@ int canopy_scene_validate(canopy_scene *sc)
             return CANOPY_EINVAL;
         }
         r0 = sc->shape_table.y[0];
+    } else if (sc->shape_type == SHAPE_MERIDIAN) {
+        if (!sc->shape_file)
+            return set_error(err, CANOPY_EINVAL, "[shape] file is required for type = meridian");
+        int *lines;
+        status = read_table(sc->shape_file, "[shape] file", "r z", &sc->shape_table, &lines, err);
+        if (!status) status = check_meridian_rows(sc, lines, err);
+        free(lines);
+        if (status) {
+            table_free(&sc->shape_table);
+            return status;
+        }
+    } else if (sc->shape_type == SHAPE_FLAT || sc->shape_type == SHAPE_CONE ||
+               sc->shape_type == SHAPE_EXTENDED_SKIRT) {
+        if ((status = check_knot_shape(sc, err))) return status;
     } else {
         if ((status = check_analytic_shape(sc, err))) return status;
         r0 = shape_r(sc, 0);
     }
 
-    if (!(sc->L > r0))
+    /* The knot shapes (r0 left NAN) need only L > 0: a wrinkled skirt has
+       lambda_theta0 < 1, so cords as long as the skirt radius, or shorter,
+       can hold a flat canopy; whether they do is the solver's to find. */
+    if (!isnan(r0) && !(sc->L > r0))
         status = set_error(err, CANOPY_EINVAL,
                            "[cords] length = %g must exceed the skirt radius r(0) = %g", sc->L, r0);
     if (!status) status = check_material(sc, err);
