@@ -148,10 +148,17 @@ static int exit_status(int status)
     case CANOPY_ENOCONV:
     case CANOPY_EINTEGRATE:
     case CANOPY_ESUNDIALS:
+    case CANOPY_ELIMIT:
         return EXIT_SOLVE;
     default:
         return EXIT_OTHER;
     }
+}
+
+/* The word of a critical event. */
+static const char *event_word(int event)
+{
+    return event == CANOPY_EVENT_LIMIT ? "limit" : event > 0 ? "appears" : "vanishes";
 }
 
 /* A library message, or the generic text of the status when it is empty. */
@@ -529,7 +536,7 @@ static void json_result(FILE *fp, int status, const canopy_result *r, const doub
 
 /* Reports a library failure: one stderr line, and with --json the object
    {"status", "message"} on stdout. Returns the exit status. */
-static int fail(const options *o, int status, const char *msg)
+static int fail_limit(const options *o, int status, const char *msg, double limit)
 {
     msg = message_or(msg, status);
     errorf("%s", msg);
@@ -538,10 +545,16 @@ static int fail(const options *o, int status, const char *msg)
         json_string(stdout, canopy_status_word(status));
         fputs(",\n  \"message\": ", stdout);
         json_string(stdout, msg);
+        if (isfinite(limit)) json_number(stdout, "limit_load", limit);
         fputs("\n}\n", stdout);
         fflush(stdout);
     }
     return exit_status(status);
+}
+
+static int fail(const options *o, int status, const char *msg)
+{
+    return fail_limit(o, status, msg, NAN);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -637,7 +650,8 @@ static int run_solve(const options *o)
     int rc = setup(o, &scene, &solver);
     if (rc == 0) {
         int st = canopy_solve(solver, canopy_scene_load_P(scene), &res);
-        if (st < 0) rc = fail(o, st, canopy_solver_errmsg(solver));
+        if (st < 0)
+            rc = fail_limit(o, st, canopy_solver_errmsg(solver), canopy_solver_limit_load(solver));
     }
     if (rc == 0 && o->verify) {
         /* a solution that fails its a-posteriori check is no solution */
@@ -907,15 +921,19 @@ static int run_critical(const options *o)
                 }
                 fputs(",\n  \"critical_loads\": [", stdout);
                 for (size_t i = 0; i < n; i++)
-                    printf("%s\n    {\"load\": %.17g, \"s\": %.17g, \"event\": \"%s\"}",
-                           i ? "," : "", ev[i].load, ev[i].s,
-                           ev[i].event > 0 ? "appears" : "vanishes");
+                {
+                    printf("%s\n    {\"load\": %.17g, \"s\": ", i ? "," : "", ev[i].load);
+                    if (isfinite(ev[i].s))
+                        printf("%.17g", ev[i].s);
+                    else
+                        fputs("null", stdout);
+                    printf(", \"event\": \"%s\"}", event_word(ev[i].event));
+                }
                 fputs(n ? "\n  ]\n}\n" : "]\n}\n", stdout);
             } else {
                 puts("# P s event");
                 for (size_t i = 0; i < n; i++)
-                    printf("%.10g %.6g %s\n", ev[i].load, ev[i].s,
-                           ev[i].event > 0 ? "appears" : "vanishes");
+                    printf("%.10g %.6g %s\n", ev[i].load, ev[i].s, event_word(ev[i].event));
             }
             rc = flush_stdout();
             if (rc == 0) rc = exit_status(st);

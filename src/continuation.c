@@ -48,7 +48,7 @@
 #define ANCHOR_TRIES 20
 /* Steps of one bracketing shot: a trajectory that needs many more than a
    solution does is a failed one. */
-#define BRACKET_MAX_STEPS 20000L
+#define BRACKET_MAX_STEPS 5000L
 /* Sensitivity of single shooting above which the layout gets more segments. */
 #define SENS_MULTIPLE 1e5
 /* Newton iterations of a cold start (it converges in 2-7 where it does). */
@@ -98,6 +98,14 @@ double pressure_scale(const canopy_solver *S, double P)
 {
     double r0 = S->r0, rE = S->geo.rE;
     return P / (M_PI * (r0 * r0 - rE * rE) * S->fmean);
+}
+
+/* Newton iterations of a continuation step: solver.step_iterations, at most
+   solver.max_iterations. */
+static int step_iterations(const canopy_solver *S)
+{
+    return S->set.step_iterations < S->set.max_iterations ? S->set.step_iterations
+                                                          : S->set.max_iterations;
 }
 
 /* ---- the held solution ------------------------------------------------------- */
@@ -207,7 +215,7 @@ static int adapt(canopy_solver *S, int may_merge, int split)
         solution_free(&tp);
     if (want == 1) {
         /* back to one segment only if it reproduces the root well conditioned */
-        int r = solve_and_hold(S, &t, S->set.step_iterations);
+        int r = solve_and_hold(S, &t, step_iterations(S));
         solution_free(&tp);
         if (r >= 0 && shoot_sensitivity(S->sh) <= SENS_MULTIPLE) {
             solution_free(&t);
@@ -273,7 +281,7 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     double lt_max = (1.0 - 1e-9) * S->L / S->r0;
-    double lo = fmin(1.0, 0.5 * (1.0 + lt_max)), flo = ring_residual(S, P, p0, lo);
+    double lo = fmin(1.0, 0.99 * lt_max), flo = ring_residual(S, P, p0, lo);
     double hi = lo, fhi = flo, d = BRACKET_STEP;
     int up_done = 0, down_done = 0;
     while (!(flo < 0.0 && fhi > 0.0)) {
@@ -387,7 +395,7 @@ static int solve_fixed(canopy_solver *S, solution *sol, double lt, double *dPdl)
     double *t = malloc((size_t)N * sizeof *t);
     if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     sol->u[0] = lt;
-    int st = shoot_solve(S, S->sh, sol, 0, S->set.step_iterations, t, &iters, S->errmsg);
+    int st = shoot_solve(S, S->sh, sol, 0, step_iterations(S), t, &iters, S->errmsg);
     S->newton_iterations += iters;
     *dPdl = t[0];
     if (st == CANOPY_SUCCESS && !isfinite(*dPdl))
@@ -509,7 +517,7 @@ static int continue_to(canopy_solver *S, double P, int *folded)
         }
         memcpy(g.s, S->sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
         predict(S, Pn, &g);
-        int r = solve_and_hold(S, &g, S->set.step_iterations);
+        int r = solve_and_hold(S, &g, step_iterations(S));
         if (r >= 0) {
             x = xn;
             double grow = r <= 2 ? 2.0 : r <= 3 ? 1.5 : r <= 5 ? 1.0 : 0.5;

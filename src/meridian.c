@@ -38,7 +38,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, ROOT_EXTREMUM, NROOTS };
+/* ROOT_CURL: phibar leaves (-pi/2, 3 pi/2), a meridian that curls back on
+   itself (formulation.md section 8): a failed trajectory, never a solution. */
+enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, ROOT_EXTREMUM, ROOT_CURL, NROOTS };
 
 struct meridian {
     const geometry *geo;
@@ -161,6 +163,7 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
     point_values pv;
     g[ROOT_AXIS] = y[Y_RB];
     g[ROOT_SLACK] = y[Y_F];
+    g[ROOT_CURL] = (y[Y_PHB] + 0.5 * M_PI) * (1.5 * M_PI - y[Y_PHB]);
     if (meridian_point(m, s, y, m->zone, &pv) != 0) {
         /* no stretch exists for this state: signal it through ROOT_STRETCH */
         g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
@@ -389,11 +392,12 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
             return set_error(err, CANOPY_ESUNDIALS, "CVodeGetDky failed at s = %g", s);
         }
         if (stop) break;
-        if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH]) {
+        if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH] || info[ROOT_CURL]) {
             accumulate(m);
             return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
                              info[ROOT_AXIS]    ? "the deformed meridian reaches the axis"
                              : info[ROOT_SLACK] ? "the meridian goes slack (N_s = 0)"
+                             : info[ROOT_CURL]  ? "the meridian curls back (phibar < -pi/2)"
                                                 : "the meridional stretch vanishes",
                              s);
         }

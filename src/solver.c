@@ -62,6 +62,7 @@ static void scale_scene(canopy_solver *S, canopy_scene *sc)
     const double l = S->len, E = S->stiff;
     sc->a *= l, sc->c /= l; /* parabola r = a z^2 + b z + c (b is a slope); ellipse semi-axis c */
     sc->R /= l, sc->z0 /= l, sc->height /= l, sc->L /= l;
+    sc->radius /= l, sc->vent /= l, sc->skirt_length /= l; /* the angles stay */
     for (size_t i = 0; i < sc->shape_table.n; i++)
         sc->shape_table.x[i] /= l, sc->shape_table.y[i] /= l;
     if (sc->shape_type == SHAPE_USER) {

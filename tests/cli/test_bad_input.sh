@@ -366,8 +366,8 @@ else
 fi
 
 # ---- convergence failure: exit 3, complete output ----------------------------------------------
-expect convergence_failure_should_exit_3 3 "no solution" solve good.ini --set solver.max_iterations=1
-run sweep good.ini --loads 0.4:0.5:2 --set solver.max_iterations=1 --out failed.dat --quiet
+expect convergence_failure_should_exit_3 3 "no solution" solve good.ini --set solver.max_iterations=1 --set solver.max_cont_steps=1
+run sweep good.ini --loads 0.4:0.5:2 --set solver.max_iterations=1 --set solver.max_cont_steps=1 --out failed.dat --quiet
 if [ "$rc" -eq 3 ] && [ "$(grep -c '^# failed P=' failed.dat 2>/dev/null)" = 2 ] &&
     [ -z "$(find . -name '*.tmp.*')" ]; then
     pass sweep_with_failed_loads_should_exit_3_and_write_the_whole_table

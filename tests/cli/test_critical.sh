@@ -88,9 +88,9 @@ else
 fi
 
 # With at most one zone interface per shot every wrinkled load fails (event
-# chattering), the taut ones (P above 1.85) converge: the sweep must keep
+# chattering; one segment per shot), the taut ones (P above 1.85) converge: the sweep must keep
 # their rows, name the failed load on stderr and in the table, and exit 3.
-run sweep "$scene" --loads 1:3:3 --set solver.max_events=1 --quiet
+run sweep "$scene" --loads 1:3:3 --set solver.max_events=1 --set solver.method=single --quiet
 data=$(printf '%s\n' "$out" | grep -v '^#' | awk '{print $1}' | tr '\n' ' ')
 if [ "$rc" -eq 3 ] && [ "$data" = "2 3 " ] &&
     [ "${out#*"# failed P=1 "}" != "$out" ] && [ "${err#*"load P=1 failed"}" != "$err" ] &&
