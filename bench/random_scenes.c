@@ -189,7 +189,14 @@ static void report(FILE *f, int md, const scene_run *runs, int n, const category
             fprintf(f, "| failure (numbers as #) | scenes | first seed |\n|---|---|---|\n");
             for (int k = 0; k < ncat; k++)
                 fprintf(f, "| %s | %d | %llu |\n", cats[k].text, cats[k].count, cats[k].example);
-            fprintf(f, "\n");
+            fprintf(f, "\nSeeds that did not converge (`bench/random_scenes --seeds K:K` prints "
+                       "the scene and the message):");
+            for (int i = 0, first = 1; i < n; i++) {
+                if (runs[i].outcome == OK) continue;
+                fprintf(f, "%s%llu", first ? " " : ", ", runs[i].seed);
+                first = 0;
+            }
+            fprintf(f, ".\n\n");
         }
         return;
     }

@@ -2,7 +2,9 @@
 # Work-precision benchmark of issue #6: builds, runs bench/work_precision on the
 # example scenes (a few minutes on 2 cores; --quick stops at M = 10^4), writes
 # docs/performance.md and out/data/work_precision.dat, and draws
-# out/figures/work_precision.png with gnuplot if it is installed.
+# out/figures/work_precision.png with gnuplot if it is installed. Last, the
+# random-scene benchmark (bench/random_scenes, 500 seeds, 100 with --quick)
+# rewrites the section "Random scenes" of docs/hard_cases.md.
 #
 # usage: bench/run.sh [BUILD_DIR] [--quick]
 set -euo pipefail
@@ -41,3 +43,20 @@ if command -v perf >/dev/null; then
     fi
     rm -rf "$tmp"
 fi
+
+# Random scenes (tests/random_scene.c): cold solves of seeded random scenes,
+# each checked a posteriori with canopy_verify; 500 seeds (100 with --quick).
+# The result replaces the section between the random-scenes markers of
+# docs/hard_cases.md (not performance.md: it is about robustness, not speed).
+nrandom=500
+for arg in "$@"; do
+    if [ "$arg" = --quick ]; then nrandom=100; fi
+done
+cmake --build "$build" -j2 --target random_scenes >/dev/null
+"$build/bench/random_scenes" "$nrandom" --data tests/data --quiet \
+    --markdown out/data/random_scenes.md >out/data/random_scenes.txt
+awk -v body=out/data/random_scenes.md '
+    /<!-- random-scenes:begin -->/ { print; while ((getline line < body) > 0) print line; skip = 1; next }
+    /<!-- random-scenes:end -->/ { skip = 0 }
+    !skip' docs/hard_cases.md >docs/hard_cases.md.tmp
+mv docs/hard_cases.md.tmp docs/hard_cases.md

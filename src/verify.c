@@ -36,6 +36,13 @@
 #define RTOL_FLOOR 1e-13
 /* Absolute tolerance per unit of the smallest state scale. */
 #define ATOL_FACTOR 1e-1
+/* Points with r below this fraction of the largest radius are the apex
+   (the built-in ellipse puts r = 1e-16 R there, not 0). */
+#define APEX_R 1e-9
+/* An interval whose mismatch exceeds REFINE_ABOVE times the bound of
+   canopy_verify_bound is checked again on a profile REFINE times finer. */
+#define REFINE_ABOVE 0.1
+#define REFINE 100
 
 static const char *const component_names[NY] = {"rbar", "zbar", "phibar", "F"};
 
@@ -113,33 +120,96 @@ static double end_residual(const canopy_profile *p, const geometry *geo, double 
     return res;
 }
 
+/* What the passes share. */
+typedef struct {
+    canopy_solver *S;
+    meridian *mer;
+    const double *scale;
+    double apex_r;        /* radius below which a point is the apex */
+    double refine_above;  /* mismatch above which an interval is refined */
+    size_t n_fine;        /* points of the finer profile */
+    canopy_profile *fine; /* made when first needed */
+    const double *g;      /* quadrature samples of J on the coarse profile */
+} vctx;
+
+/* Integrates the interval [s_i, s_{i+1}] of profile p from its state at s_i
+   with pressure p0: *d the largest scaled mismatch at s_{i+1}, *comp its
+   component, *Jpart the pressure force -Delta(F sin phibar) / p0. */
+static int interval(const vctx *c, const canopy_profile *p, size_t i, double p0, double *d,
+                    int *comp, double *Jpart, char *why)
+{
+    double y0[NY], y1[NY], yout[NYS];
+    state_at(p, i, y0);
+    state_at(p, i + 1, y1);
+    int st =
+        meridian_segment(c->mer, p0, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0, NULL, NULL, why);
+    if (st != CANOPY_SUCCESS) return st;
+    *Jpart = -(yout[Y_F] * sin(yout[Y_PHB]) - y0[Y_F] * sin(y0[Y_PHB])) / p0;
+    *d = 0.0;
+    *comp = 0;
+    for (int k = 0; k < NY; k++) {
+        double dk = fabs(yout[k] - y1[k]) / c->scale[k];
+        if (!(dk <= *d)) *d = isnan(dk) ? HUGE_VAL : dk, *comp = k;
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* The interval [a, b] of the coarse profile checked on the intervals of the
+   finer profile inside it (their largest mismatch, the sum of their J).
+   Boundary layers narrower than the coarse spacing (at small N_s the
+   solutions grow like exp(sqrt(E h / (r N_s)) s), formulation.md section 3)
+   amplify the profile's own rounding over one coarse interval beyond any
+   bound; over a fine one they do not. */
+static int refined(vctx *c, double a, double b, double p0, double *d, int *comp, double *s_at,
+                   double *Jpart, char *why)
+{
+    if (!c->fine && !(c->fine = canopy_solver_profile(c->S, c->n_fine)))
+        return set_error(why, CANOPY_ENOMEM, "cannot sample the finer profile");
+    const canopy_profile *f = c->fine;
+    double tol = 1e-12 * f->s[f->count - 1];
+    *d = 0.0, *Jpart = 0.0, *comp = 0, *s_at = a;
+    for (size_t j = 0; j + 1 < f->count; j++) {
+        if (f->s[j] < a - tol || f->s[j + 1] > b + tol || !(f->s[j + 1] > f->s[j])) continue;
+        if (!(f->r[j] > c->apex_r) || !(f->r[j + 1] > c->apex_r)) continue;
+        double dj, Jj;
+        int cj, st = interval(c, f, j, p0, &dj, &cj, &Jj, why);
+        if (st != CANOPY_SUCCESS) return st;
+        *Jpart += Jj;
+        if (!(dj <= *d)) *d = dj, *comp = cj, *s_at = f->s[j];
+    }
+    return CANOPY_SUCCESS;
+}
+
 /* Re-integrates every profile interval with pressure info->pressure and
-   records the largest mismatch in info. With J (not NULL), also integrates
-   the pressure force: J receives the sum over the intervals of
-   -Delta(F sin phibar) / p0, the intervals not integrated (the apex)
-   contributing their share of the quadrature on the samples g. */
-static int pass(const canopy_profile *p, meridian *mer, canopy_verify_info *info,
-                const double *scale, const double *g, double *J)
+   records the largest mismatch in info; an interval whose mismatch exceeds
+   c->refine_above, or whose integration breaks down, is checked again on
+   the finer profile (refined). With J (not NULL), also integrates the
+   pressure force: J receives the sum of the intervals' J, the intervals not
+   integrated (the apex) contributing their share of the quadrature. */
+static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, double *J)
 {
     size_t n = p->count;
-    double y0[NY], y1[NY], yout[NYS], sum = 0.0;
+    const double *g = c->g;
+    double sum = 0.0;
     info->intervals = info->failed = 0;
     info->ode_defect = 0.0;
     info->message[0] = '\0';
     for (size_t i = 0; i + 1 < n; i++) {
-        if (!(p->s[i + 1] > p->s[i])) continue;         /* an interface, written twice */
-        if (!(p->r[i] > 0.0) || !(p->r[i + 1] > 0.0)) { /* the apex */
+        if (!(p->s[i + 1] > p->s[i])) continue; /* an interface, written twice */
+        if (!(p->r[i] > c->apex_r) || !(p->r[i + 1] > c->apex_r)) { /* the apex */
             sum += i >= 1 && p->s[i] > p->s[i - 1]
                        ? last_interval(p->s, g, i + 1)
                        : 0.5 * (p->s[i + 1] - p->s[i]) * (g[i] + g[i + 1]);
             continue;
         }
-        state_at(p, i, y0);
-        state_at(p, i + 1, y1);
         info->intervals++;
         char why[ERRMSG_LEN];
-        int st = meridian_segment(mer, info->pressure, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0,
-                                  NULL, NULL, why);
+        double d = HUGE_VAL, Jpart = 0.0, s_at = p->s[i];
+        int comp = 0;
+        int st = interval(c, p, i, info->pressure, &d, &comp, &Jpart, why);
+        if (st != CANOPY_SUCCESS && st != CANOPY_ENOMEM && st != CANOPY_ESUNDIALS) d = HUGE_VAL;
+        if (st == CANOPY_SUCCESS ? !(d <= c->refine_above) : d == HUGE_VAL)
+            st = refined(c, p->s[i], p->s[i + 1], info->pressure, &d, &comp, &s_at, &Jpart, why);
         if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
             snprintf(info->message, sizeof info->message, "%.250s", why);
             return st;
@@ -148,26 +218,22 @@ static int pass(const canopy_profile *p, meridian *mer, canopy_verify_info *info
             if (info->failed++ == 0)
                 snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s",
                          p->s[i], p->s[i + 1], why);
-            info->ode_defect = HUGE_VAL;
-            info->s = p->s[i];
-            continue;
+            d = HUGE_VAL;
         }
-        sum -= (yout[Y_F] * sin(yout[Y_PHB]) - y0[Y_F] * sin(y0[Y_PHB])) / info->pressure;
-        for (int k = 0; k < NY; k++) {
-            double d = fabs(yout[k] - y1[k]) / scale[k];
-            if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
-                info->ode_defect = isnan(d) ? HUGE_VAL : d;
-                info->s = p->s[i];
-                info->component = k;
-            }
+        sum += Jpart;
+        if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
+            info->ode_defect = d;
+            info->s = s_at;
+            info->component = comp;
         }
     }
     if (J) *J = sum;
     return CANOPY_SUCCESS;
 }
 
-static int check(const canopy_solver *S, const canopy_profile *p, canopy_verify_info *info,
-                 geometry *geo, material *mat, pressure *pr, meridian **mer, double *g, char *err)
+static int check(canopy_solver *S, const canopy_profile *p, canopy_verify_info *info, geometry *geo,
+                 material *mat, pressure *pr, meridian **mer, double *g, canopy_profile **fine,
+                 char *err)
 {
     const canopy_scene *sc = S->scene;
     int st = geometry_init(geo, sc, err);
@@ -201,21 +267,30 @@ static int check(const canopy_solver *S, const canopy_profile *p, canopy_verify_
     double R = geo->rE == 0.0 ? 0.0 : 2.0 * M_PI * p->r[e] * p->Ns[e] * sin(p->phibar[e]);
     info->end_defect = end_residual(p, geo, sc->L, rscale);
     double J = pressure_integral(p, pr, geo->S, g);
+    vctx c = {S,
+              *mer,
+              scale,
+              APEX_R * rscale,
+              REFINE_ABOVE * CANOPY_VERIFY_FACTOR * sc->solver.rtol,
+              REFINE * (n - 1) + 1,
+              NULL,
+              g};
     if (pr->dist == PRES_UNIFORM) {
         J = 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e]);
         info->pressure = (info->load - R) / (2.0 * M_PI * J);
-        st = pass(p, *mer, info, scale, g, NULL);
+        st = pass(&c, p, info, NULL);
     } else {
         /* the quadrature misses boundary layers narrower than the profile's
            spacing; the re-integrated intervals do not, so a first pass
            measures J on them and a second one checks with its p0 */
         info->pressure = (info->load - R) / (2.0 * M_PI * J);
-        st = pass(p, *mer, info, scale, g, &J);
+        st = pass(&c, p, info, &J);
         if (st == CANOPY_SUCCESS && info->failed == 0) {
             info->pressure = (info->load - R) / (2.0 * M_PI * J);
-            st = pass(p, *mer, info, scale, g, NULL);
+            st = pass(&c, p, info, NULL);
         }
     }
+    *fine = c.fine;
     if (st != CANOPY_SUCCESS) return set_error(err, st, "%s", info->message);
     info->defect = fmax(info->ode_defect, info->end_defect);
     return CANOPY_SUCCESS;
@@ -238,7 +313,8 @@ int canopy_verify_detail(canopy_solver *S, size_t n, canopy_verify_info *info)
     memset(&pr, 0, sizeof pr);
     double *g = malloc(p->count * sizeof *g);
     char err[ERRMSG_LEN] = "";
-    int st = g ? check(S, p, info, &geo, &mat, &pr, &mer, g, err) : CANOPY_ENOMEM;
+    canopy_profile *fine = NULL;
+    int st = g ? check(S, p, info, &geo, &mat, &pr, &mer, g, &fine, err) : CANOPY_ENOMEM;
     if (st != CANOPY_SUCCESS) {
         info->defect = info->ode_defect = info->end_defect = HUGE_VAL;
         snprintf(info->message, sizeof info->message, "%s", err[0] ? err : "out of memory");
@@ -250,6 +326,7 @@ int canopy_verify_detail(canopy_solver *S, size_t n, canopy_verify_info *info)
     pressure_free(&pr);
     geometry_free(&geo);
     free(g);
+    canopy_profile_free(fine);
     canopy_profile_free(p);
     return st;
 }
