@@ -70,6 +70,8 @@ target_link_libraries(canopy_cli PRIVATE canopy m)
 if(CANOPY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # check_random (picked up by the glob in tests/) also needs the generator.
+  target_sources(check_random PRIVATE tests/random_scene.c)
 endif()
 if(CANOPY_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

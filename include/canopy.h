@@ -284,7 +284,9 @@ typedef struct {
    every profile interval from the profile's state at its start, with models
    of its own built from the solver's scene and a tolerance a hundred times
    tighter than solver.rtol (at most 1e-13), and compares the end state with
-   the profile's. Intervals ending at an apex (r = 0) are skipped. *defect
+   the profile's; an interval with a mismatch above a tenth of the bound is
+   checked again on a profile 100 times finer (boundary layers). Intervals
+   ending at an apex (r = 0) are skipped. *defect
    receives the largest relative mismatch of any interval and component, or
    of the end conditions (see canopy_verify_info); a sound solution has
    defect of order rtol, and canopy solve --verify rejects defect > canopy_verify_bound.

@@ -9,7 +9,10 @@
  * With the state (rbar, zbar, phibar, F = r N_s) of the profile at s_i it
  * integrates (2), (7), (8), (11) and d F/ds = -N_theta cos(phibar) to
  * s_{i+1}, with a tolerance a hundred times tighter than the solver's, and
- * compares the end with the profile's state at s_{i+1}. A profile whose
+ * compares the end with the profile's state at s_{i+1}. An interval that
+ * does not agree is checked again on a profile a hundred times finer: in a
+ * boundary layer of small N_s one coarse interval can amplify the profile's
+ * own rounding beyond any bound. A profile whose
  * intervals all agree is a trajectory of the ODE; the end conditions
  * (17)-(18) at C and lambda_theta(E) = 1, R = 0 at E (or a regular apex)
  * then make it a solution.
@@ -231,9 +234,9 @@ static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, doub
     return CANOPY_SUCCESS;
 }
 
-static int check(canopy_solver *S, const canopy_profile *p, canopy_verify_info *info, geometry *geo,
-                 material *mat, pressure *pr, meridian **mer, double *g, canopy_profile **fine,
-                 char *err)
+static int check(canopy_solver *S, const canopy_profile *p, size_t n_req, canopy_verify_info *info,
+                 geometry *geo, material *mat, pressure *pr, meridian **mer, double *g,
+                 canopy_profile **fine, char *err)
 {
     const canopy_scene *sc = S->scene;
     int st = geometry_init(geo, sc, err);
@@ -272,7 +275,7 @@ static int check(canopy_solver *S, const canopy_profile *p, canopy_verify_info *
               scale,
               APEX_R * rscale,
               REFINE_ABOVE * CANOPY_VERIFY_FACTOR * sc->solver.rtol,
-              REFINE * (n - 1) + 1,
+              REFINE * (n_req - 1) + 1,
               NULL,
               g};
     if (pr->dist == PRES_UNIFORM) {
@@ -314,7 +317,7 @@ int canopy_verify_detail(canopy_solver *S, size_t n, canopy_verify_info *info)
     double *g = malloc(p->count * sizeof *g);
     char err[ERRMSG_LEN] = "";
     canopy_profile *fine = NULL;
-    int st = g ? check(S, p, info, &geo, &mat, &pr, &mer, g, &fine, err) : CANOPY_ENOMEM;
+    int st = g ? check(S, p, n, info, &geo, &mat, &pr, &mer, g, &fine, err) : CANOPY_ENOMEM;
     if (st != CANOPY_SUCCESS) {
         info->defect = info->ode_defect = info->end_defect = HUGE_VAL;
         snprintf(info->message, sizeof info->message, "%s", err[0] ? err : "out of memory");

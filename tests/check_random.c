@@ -1,0 +1,341 @@
+/*
+ * Random scenes (tests/random_scene.c) against the whole solver:
+ *
+ *   - each of RANDOM_COUNT scenes of a fixed seed range must converge cold at
+ *     its load.P with a defect (canopy_verify) of at most 100 rtol, or fail
+ *     with one of the precise documented reasons of DOCUMENTED_FAILURES
+ *     (none yet: every failure fails the test, with the scene's description,
+ *     which `canopy solve /dev/null --set WORD...` reproduces);
+ *   - the exact invariances of formulation.md section 7 on random scenes:
+ *     stiffness (Eh, P, N_cr and every modulus times k: the same
+ *     lambda_theta0 and zones, p / k) and size (every length of the shape
+ *     and L times k, P times k: the same lambda_theta0, p k, zones times k),
+ *     to a relative 1e-9 for several k. A scene that fails must fail alike
+ *     when scaled (a scale-free solver fails scale-free);
+ *   - canopy_verify itself: small on sound solutions, large on the paper's
+ *     first-order march, and its pressure agrees with the solver's.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "check_util.h"
+#include "random_scene.h"
+
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DESC_LEN 2048
+
+/* The cold-solve scenes: seeds RANDOM_FIRST .. RANDOM_FIRST + RANDOM_COUNT - 1. */
+#define RANDOM_FIRST 1001
+#define RANDOM_COUNT 40
+
+/* The invariance scenes and factors. */
+#define INVARIANCE_FIRST 2001
+#define INVARIANCE_COUNT 10
+static const double FACTORS[] = {3.7, 0.013, 250.0};
+#define NFACTORS (sizeof FACTORS / sizeof FACTORS[0])
+#define INVARIANCE_RTOL 1e-9
+
+/* Substrings of the messages of failures that are documented limitations
+   of the model or the solver (docs/hard_cases.md). None so far. */
+static const char *const DOCUMENTED_FAILURES[] = {NULL};
+
+static const char *data_dir(void)
+{
+    static char buf[1024];
+    const char *src = getenv("CANOPY_SOURCE_DIR");
+    snprintf(buf, sizeof buf, "%s/tests/data", src ? src : ".");
+    return buf;
+}
+
+static int documented(const char *msg)
+{
+    for (int i = 0; DOCUMENTED_FAILURES[i]; i++)
+        if (strstr(msg, DOCUMENTED_FAILURES[i])) return 1;
+    return 0;
+}
+
+/* A scene from a description ("key=value key=value ..."), with each value
+   of a key that scale() knows multiplied by its factor (scale may be NULL). */
+typedef double (*key_factor_fn)(const char *key, double k);
+
+static canopy_scene *scene_of_desc(const char *desc, key_factor_fn scale, double k)
+{
+    canopy_scene *sc = canopy_scene_alloc();
+    ck_assert_ptr_nonnull(sc);
+    char words[DESC_LEN];
+    snprintf(words, sizeof words, "%s", desc);
+    for (char *save = NULL, *w = strtok_r(words, " ", &save); w; w = strtok_r(NULL, " ", &save)) {
+        char *eq = strchr(w, '=');
+        ck_assert_ptr_nonnull(eq);
+        *eq = '\0';
+        const char *value = eq + 1;
+        char scaled[64];
+        double f = scale ? scale(w, k) : 1.0;
+        if (f != 1.0) {
+            snprintf(scaled, sizeof scaled, "%.17g", f * strtod(value, NULL));
+            value = scaled;
+        }
+        set(sc, w, value);
+    }
+    return sc;
+}
+
+/* ---- cold solves ------------------------------------------------------------ */
+
+START_TEST(random_scene_should_converge_cold_with_a_defect_below_100_rtol)
+{
+    unsigned long long seed = RANDOM_FIRST + (unsigned long long)_i;
+    canopy_scene *sc = canopy_scene_alloc();
+    char desc[DESC_LEN];
+    int st = random_scene(seed, sc, desc, sizeof desc, data_dir());
+    ck_assert_msg(st >= 0, "seed %llu: no valid scene: %s", seed, canopy_scene_errmsg(sc));
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(sc), desc);
+    canopy_result r;
+    st = canopy_solve(s, canopy_scene_load_P(sc), &r);
+    if (st != CANOPY_SUCCESS) {
+        const char *msg = canopy_solver_errmsg(s);
+        ck_assert_msg(documented(msg), "seed %llu (%s) failed: %s: %s\n    %s", seed,
+                      random_scene_family(seed), canopy_status_word(st), msg, desc);
+    } else {
+        canopy_verify_info info;
+        st = canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info);
+        double bound = canopy_verify_bound(s);
+        ck_assert_msg(st == CANOPY_SUCCESS && info.defect <= bound,
+                      "seed %llu (%s) converged with defect %.3g > %.3g (ode %.3g, ends %.3g; "
+                      "%s)\n    %s",
+                      seed, random_scene_family(seed), info.defect, bound, info.ode_defect,
+                      info.end_defect, info.message, desc);
+    }
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* ---- invariances ------------------------------------------------------------ */
+
+static double stiffness_factor(const char *key, double k)
+{
+    static const char *const keys[] = {"material.Eh",  "material.Es_h", "material.Etheta_h",
+                                       "material.C_h", "material.N_cr", "load.P"};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        if (strcmp(key, keys[i]) == 0) return k;
+    return 1.0;
+}
+
+/* r = a z^2 + b z + c with z and r times k: a / k, b, c k. */
+static double size_factor(const char *key, double k)
+{
+    static const char *const keys[] = {"shape.c",      "shape.R",      "shape.z0",
+                                       "shape.height", "cords.length", "load.P"};
+    if (strcmp(key, "shape.a") == 0) return 1.0 / k;
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        if (strcmp(key, keys[i]) == 0) return k;
+    return 1.0;
+}
+
+typedef struct {
+    int status;
+    canopy_result r;
+    char msg[512];
+} outcome;
+
+static outcome solve_desc(const char *desc, key_factor_fn scale, double k)
+{
+    outcome o;
+    memset(&o, 0, sizeof o);
+    canopy_scene *sc = scene_of_desc(desc, scale, k);
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_msg(s != NULL, "%s\n    %s", canopy_scene_errmsg(sc), desc);
+    o.status = canopy_solve(s, canopy_scene_load_P(sc), &o.r);
+    snprintf(o.msg, sizeof o.msg, "%s", canopy_solver_errmsg(s));
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+    return o;
+}
+
+/* Compares a scaled solve with the base one: p_scaled = p_factor p,
+   zones_scaled = s_factor zones, the same lambda_theta0. */
+static void check_invariance(const char *what, unsigned long long seed, const char *desc,
+                             key_factor_fn scale, double p_power, double s_power)
+{
+    outcome base = solve_desc(desc, NULL, 1.0);
+    for (size_t j = 0; j < NFACTORS; j++) {
+        double k = FACTORS[j];
+        outcome o = solve_desc(desc, scale, k);
+        ck_assert_msg(o.status == base.status,
+                      "%s, seed %llu, k = %g: status %s (%s), unscaled %s (%s)\n    %s", what, seed,
+                      k, canopy_status_word(o.status), o.msg, canopy_status_word(base.status),
+                      base.msg, desc);
+        if (base.status != CANOPY_SUCCESS) continue;
+        double pf = pow(k, p_power), sf = pow(k, s_power), S = base.r.meridian_length;
+        ck_assert_msg(fabs(o.r.lambda_theta0 - base.r.lambda_theta0) <=
+                          INVARIANCE_RTOL * fabs(base.r.lambda_theta0),
+                      "%s, seed %llu, k = %g: lambda_theta0 %.17g, unscaled %.17g (rel. %.3g)\n"
+                      "    %s",
+                      what, seed, k, o.r.lambda_theta0, base.r.lambda_theta0,
+                      fabs(o.r.lambda_theta0 / base.r.lambda_theta0 - 1.0), desc);
+        ck_assert_msg(fabs(o.r.pressure / pf - base.r.pressure) <=
+                          INVARIANCE_RTOL * fabs(base.r.pressure),
+                      "%s, seed %llu, k = %g: p / k^%g = %.17g, unscaled %.17g (rel. %.3g)\n    %s",
+                      what, seed, k, p_power, o.r.pressure / pf, base.r.pressure,
+                      fabs(o.r.pressure / pf / base.r.pressure - 1.0), desc);
+        ck_assert_msg(o.r.nzones == base.r.nzones,
+                      "%s, seed %llu, k = %g: %d zones, unscaled %d\n"
+                      "    %s",
+                      what, seed, k, o.r.nzones, base.r.nzones, desc);
+        for (int z = 0; z < base.r.nzones && z < CANOPY_MAX_ZONES; z++)
+            for (int e = 0; e < 2; e++)
+                ck_assert_msg(
+                    fabs(o.r.zones[z][e] / sf - base.r.zones[z][e]) <= INVARIANCE_RTOL * S,
+                    "%s, seed %llu, k = %g: zone %d end %d at %.17g / k^%g, unscaled "
+                    "%.17g\n    %s",
+                    what, seed, k, z, e, o.r.zones[z][e], s_power, base.r.zones[z][e], desc);
+    }
+}
+
+static void invariance_desc(int i, unsigned long long *seed, char *desc)
+{
+    *seed = INVARIANCE_FIRST + (unsigned long long)i;
+    canopy_scene *sc = canopy_scene_alloc();
+    ck_assert_int_ge(random_scene(*seed, sc, desc, DESC_LEN, data_dir()), 0);
+    canopy_scene_free(sc);
+}
+
+START_TEST(stiffness_times_k_should_keep_the_shape_and_scale_p_by_k)
+{
+    unsigned long long seed;
+    char desc[DESC_LEN];
+    invariance_desc(_i, &seed, desc);
+    check_invariance("stiffness", seed, desc, stiffness_factor, 1.0, 0.0);
+}
+END_TEST
+
+START_TEST(size_times_k_should_keep_the_stretches_and_scale_p_by_one_over_k)
+{
+    unsigned long long seed;
+    char desc[DESC_LEN];
+    invariance_desc(_i, &seed, desc);
+    check_invariance("size", seed, desc, size_factor, -1.0, 1.0);
+}
+END_TEST
+
+/* ---- the generator and canopy_verify ------------------------------------------ */
+
+START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
+{
+    int rejected = 0, apex = 0;
+    for (unsigned long long seed = 1; seed <= 300; seed++) {
+        char d1[DESC_LEN], d2[DESC_LEN];
+        canopy_scene *a = canopy_scene_alloc(), *b = canopy_scene_alloc();
+        int st = random_scene(seed, a, d1, sizeof d1, data_dir());
+        ck_assert_msg(st >= 0, "seed %llu: %d", seed, st);
+        rejected += st;
+        ck_assert_int_ge(random_scene(seed, b, d2, sizeof d2, data_dir()), 0);
+        ck_assert_str_eq(d1, d2);
+        canopy_scene_free(b);
+        /* the description is the scene: the same solver can be built from it */
+        b = scene_of_desc(d1, NULL, 1.0);
+        ck_assert_int_eq(canopy_scene_validate(b), CANOPY_SUCCESS);
+        canopy_solver *s = canopy_solver_alloc(a);
+        ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(a), d1);
+        apex += strcmp(random_scene_family(seed), "apex") == 0;
+        canopy_solver_free(s);
+        canopy_scene_free(a);
+        canopy_scene_free(b);
+    }
+    ck_assert_msg(rejected <= 3, "%d of 300 draws were invalid", rejected);
+    ck_assert_msg(apex > 30 && apex < 90, "%d apex scenes of 300", apex);
+}
+END_TEST
+
+static const char *ELLIPTIC[][2] = {
+    {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"}, {"shape.c", "2"},
+    {"shape.height", "2.99"},  {"cords.length", "6"}, {NULL, NULL}};
+static const char *PARABOLIC[][2] = {
+    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
+    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+
+START_TEST(verify_should_accept_a_sound_solution_and_recover_its_pressure)
+{
+    /* the shipped non-uniform scene (Fig. 13), by single shooting at rtol
+       1e-10: p from the profile's axial balance must match the solver's */
+    canopy_scene *sc = scene_of(ELLIPTIC);
+    set(sc, "pressure.distribution", "table");
+    char path[1100];
+    const char *src = getenv("CANOPY_SOURCE_DIR");
+    snprintf(path, sizeof path, "%s/examples/data/pressure_illustrative.dat", src ? src : ".");
+    set(sc, "pressure.table", path);
+    set(sc, "solver.method", "single");
+    set(sc, "solver.rtol", "1e-10");
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_ptr_nonnull(s);
+    double defect;
+    ck_assert_int_eq(canopy_verify(s, &defect), CANOPY_EINVAL); /* no solution yet */
+    canopy_result r;
+    ck_assert_int_eq(canopy_solve(s, 0.3, &r), CANOPY_SUCCESS);
+    canopy_verify_info info;
+    ck_assert_int_eq(canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info), CANOPY_SUCCESS);
+    ck_assert_msg(info.defect <= 100 * 1e-10, "defect %.3g (%s)", info.defect, info.message);
+    ck_assert_double_eq(canopy_verify_bound(s), 100 * 1e-10);
+    ck_assert_uint_ge(info.intervals, CANOPY_VERIFY_POINTS - 1);
+    ck_assert_uint_eq(info.failed, 0);
+    ck_assert_close(info.load, 0.3, 1e-12, 0.0);
+    ck_assert_close(info.pressure, r.pressure, 1e-8, 0.0);
+    ck_assert_int_eq(canopy_verify(s, &defect), CANOPY_SUCCESS);
+    ck_assert_double_eq(defect, info.defect); /* it does not change the solution */
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+START_TEST(verify_should_reject_the_first_order_march)
+{
+    /* the paper's march at M = 1e4 is off by about 3e-3 (docs/performance.md) */
+    canopy_scene *sc = scene_of(PARABOLIC);
+    set(sc, "solver.method", "march");
+    canopy_solver *s = canopy_solver_alloc(sc);
+    canopy_result r;
+    ck_assert_int_eq(canopy_solve(s, 0.4, &r), CANOPY_SUCCESS);
+    double defect;
+    ck_assert_int_eq(canopy_verify(s, &defect), CANOPY_SUCCESS);
+    ck_assert_msg(defect > 1e-5 && defect < 1e-1, "defect %.3g", defect);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+static Suite *random_suite(void)
+{
+    Suite *s = suite_create("random");
+    TCase *gen = tcase_create("generator and verify");
+    tcase_add_test(gen, random_scenes_should_be_valid_reproducible_and_described_exactly);
+    tcase_add_test(gen, verify_should_accept_a_sound_solution_and_recover_its_pressure);
+    tcase_add_test(gen, verify_should_reject_the_first_order_march);
+    tcase_set_timeout(gen, 60);
+    suite_add_tcase(s, gen);
+
+    TCase *cold = tcase_create("cold solves");
+    tcase_add_loop_test(cold, random_scene_should_converge_cold_with_a_defect_below_100_rtol, 0,
+                        RANDOM_COUNT);
+    tcase_set_timeout(cold, 60);
+    suite_add_tcase(s, cold);
+
+    TCase *inv = tcase_create("invariances");
+    tcase_add_loop_test(inv, stiffness_times_k_should_keep_the_shape_and_scale_p_by_k, 0,
+                        INVARIANCE_COUNT);
+    tcase_add_loop_test(inv, size_times_k_should_keep_the_stretches_and_scale_p_by_one_over_k, 0,
+                        INVARIANCE_COUNT);
+    tcase_set_timeout(inv, 60);
+    suite_add_tcase(s, inv);
+    return s;
+}
+
+int main(void)
+{
+    return run_suite(random_suite());
+}
