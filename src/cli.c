@@ -920,8 +920,7 @@ static int run_critical(const options *o)
                     json_string(stdout, message_or(canopy_solver_errmsg(solver), st));
                 }
                 fputs(",\n  \"critical_loads\": [", stdout);
-                for (size_t i = 0; i < n; i++)
-                {
+                for (size_t i = 0; i < n; i++) {
                     printf("%s\n    {\"load\": %.17g, \"s\": ", i ? "," : "", ev[i].load);
                     if (isfinite(ev[i].s))
                         printf("%.17g", ev[i].s);

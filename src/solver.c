@@ -56,21 +56,53 @@ static int scaled_shape(double t, double x[2], double dx[2], double ddx[2], void
     return st;
 }
 
+/* A scaled input rounded to QUANT_BITS significant bits: the same scene
+   scaled by k and scaled back differs from the original in the last bits of
+   its inputs, which CVODE's step and root decisions could amplify to the
+   size of rtol; rounded, the two internal problems are identical (but for
+   inputs within an ulp of a rounding boundary) and differ from the scene by
+   at most 2^-QUANT_BITS relative. */
+#define QUANT_BITS 40
+
+static double quantize(double x)
+{
+    if (!isfinite(x) || x == 0.0) return x;
+    int e;
+    double m = frexp(x, &e);
+    return ldexp(nearbyint(ldexp(m, QUANT_BITS)), e - QUANT_BITS);
+}
+
+/* x / u, rounded (see quantize). */
+static double in_units(double x, double u)
+{
+    return quantize(x / u);
+}
+
 /* The scene in scaled units (see the head of the file). */
 static void scale_scene(canopy_solver *S, canopy_scene *sc)
 {
     const double l = S->len, E = S->stiff;
-    sc->a *= l, sc->c /= l; /* parabola r = a z^2 + b z + c (b is a slope); ellipse semi-axis c */
-    sc->R /= l, sc->z0 /= l, sc->height /= l, sc->L /= l;
-    sc->radius /= l, sc->vent /= l, sc->skirt_length /= l; /* the angles stay */
-    for (size_t i = 0; i < sc->shape_table.n; i++)
-        sc->shape_table.x[i] /= l, sc->shape_table.y[i] /= l;
+    /* an ellipse whose top is its pole (geometry.c: within 1e-14) stays one */
+    int pole = sc->shape_type == SHAPE_ELLIPSE && (sc->height - sc->z0) / sc->c >= 1.0 - 1e-14;
+    /* parabola r = a z^2 + b z + c (b is a slope); ellipse semi-axis c */
+    sc->a = in_units(sc->a, 1.0 / l), sc->b = quantize(sc->b), sc->c = in_units(sc->c, l);
+    sc->R = in_units(sc->R, l), sc->z0 = in_units(sc->z0, l), sc->height = in_units(sc->height, l);
+    if (pole) sc->height = sc->z0 + sc->c;
+    sc->L = in_units(sc->L, l);
+    sc->radius = in_units(sc->radius, l), sc->vent = in_units(sc->vent, l);
+    sc->skirt_length = in_units(sc->skirt_length, l); /* the angles stay */
+    for (size_t i = 0; i < sc->shape_table.n; i++) {
+        sc->shape_table.x[i] = in_units(sc->shape_table.x[i], l);
+        sc->shape_table.y[i] = in_units(sc->shape_table.y[i], l);
+    }
     if (sc->shape_type == SHAPE_USER) {
         S->user_shape = sc->shape_fn, S->user_shape_data = sc->shape_user;
         sc->shape_fn = scaled_shape, sc->shape_user = S;
     }
-    sc->Eh /= E, sc->N_cr /= E, sc->Es_h /= E, sc->Etheta_h /= E, sc->C_h /= E;
-    sc->P /= E * l;
+    sc->Eh = in_units(sc->Eh, E), sc->N_cr = in_units(sc->N_cr, E);
+    sc->Es_h = in_units(sc->Es_h, E), sc->Etheta_h = in_units(sc->Etheta_h, E);
+    sc->C_h = in_units(sc->C_h, E);
+    sc->P = in_units(sc->P, E * l);
     if (sc->model == MAT_USER) {
         S->user_law = sc->law;
         sc->law.taut = scaled_taut, sc->law.wrinkled = scaled_wrinkled;
@@ -385,7 +417,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
         return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
-    double t0 = cpu_now(), Ps = P / (S->stiff * S->len);
+    double t0 = cpu_now(), Ps = in_units(P, S->stiff * S->len);
     meridian_reset_stats(S->mer);
     S->newton_iterations = 0;
     S->errmsg[0] = S->shot_err[0] = 0;
@@ -494,7 +526,7 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
                          "load P = %g and trial pressure %g must be positive and finite", P,
                          p_trial);
     S->errmsg[0] = S->shot_err[0] = 0;
-    reaction_sys r = {S, P / (S->stiff * S->len), p_trial * S->len / S->stiff};
+    reaction_sys r = {S, in_units(P, S->stiff * S->len), in_units(p_trial, S->stiff / S->len)};
     double u, scale = 1.0, fnorm, yE[NYS];
     int iters;
     newton *nw = newton_alloc(1, -1, -1, S->errmsg);
