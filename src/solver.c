@@ -62,7 +62,7 @@ static int scaled_shape(double t, double x[2], double dx[2], double ddx[2], void
    size of rtol; rounded, the two internal problems are identical (but for
    inputs within an ulp of a rounding boundary) and differ from the scene by
    at most 2^-QUANT_BITS relative. */
-#define QUANT_BITS 40
+#define QUANT_BITS 44
 
 static double quantize(double x)
 {
@@ -424,12 +424,9 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     int st;
     if (S->set.method == METHOD_MARCH) {
         st = march_solve(S, Ps, res);
-        if (st == CANOPY_SUCCESS)
+        if (st == CANOPY_SUCCESS) {
             unscale_result(S, res);
-        else {
-            char msg[ERRMSG_LEN];
-            snprintf(msg, sizeof msg, "%s", S->errmsg);
-            set_error(S->errmsg, st, "%s", msg);
+            res->load = P;
         }
         return st;
     }
@@ -460,6 +457,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         return st;
     }
     unscale_result(S, res);
+    res->load = P; /* exactly the load asked for */
     meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
     res->newton_iterations = S->newton_iterations;
     res->cpu_seconds = cpu_now() - t0;

@@ -137,7 +137,9 @@ START_TEST(boundary_conditions_should_hold_at_the_skirt_and_the_ring)
     ck_assert_close(pr->Ns[0] * pr->r[0] / pr->rbar[0], T, 1e-12, 0); /* (1), (21) */
     ck_assert_close(pr->s[0], 0.0, 0, 0);
     ck_assert_close(pr->s[e], r.meridian_length, 1e-15, 0);
-    ck_assert_close(pr->r[e], rE, 1e-12, 0);
+    /* the solver rounds its scaled inputs to 2^-44 relative (solver.c,
+       quantize); r(Z) = a Z^2 + b Z + c = 0.2 cancels terms of size 7.6 */
+    ck_assert_close(pr->r[e], rE, 40 * 0x1p-44 * 7.6 / 0.2, 0);
     ck_assert_close(pr->lambda_theta[e], 1.0, 0, 1e-6); /* (22) */
     ck_assert_close(r.reaction / P, 0.0, 0, 1e-7);      /* (24) */
     ck_assert_close(pr->zbar[0], 0.0, 0, 0);
