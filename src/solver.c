@@ -126,8 +126,11 @@ void unscale_profile(const canopy_solver *S, canopy_profile *p)
 {
     const double l = S->len, E = S->stiff;
     for (size_t i = 0; i < p->count; i++) {
+        /* the apex itself, and N_theta = N_cr in wrinkle zones, exactly */
+        if (S->apex && p->s[i] == S->geo.S) p->r[i] = p->rbar[i] = p->phibar[i] = 0.0;
         p->s[i] *= l, p->z[i] *= l, p->r[i] *= l, p->zbar[i] *= l, p->rbar[i] *= l;
-        p->Ns[i] *= E, p->Ntheta[i] *= E;
+        p->Ns[i] *= E;
+        p->Ntheta[i] = p->wrinkled[i] ? S->scene->N_cr : p->Ntheta[i] * E;
     }
 }
 
