@@ -259,6 +259,12 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
                      int sens, const double *sout, size_t nout, sample_fn fn, void *user,
                      char *err);
 
+/* How the last meridian_segment broke down: FAIL_NONE (it did not), FAIL_AXIS
+   (the deformed meridian reached the axis) or FAIL_OTHER; with a breakdown,
+   s and y (NY values) receive where and the state there. */
+enum meridian_failure { FAIL_NONE = 0, FAIL_AXIS, FAIL_OTHER };
+int meridian_failure(const meridian *m, double *s, double *y);
+
 /* The zone a state belongs to and its pointwise values at arclength s. */
 int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);
 int meridian_zone_of(const meridian *m, double s, const double *y);

@@ -39,13 +39,15 @@
 #define BRACKET_STEP_MAX 0.02
 #define BRACKET_LT_MIN 0.2
 #define BRACKET_RESIDUAL 1e-2
-/* Anchor search: candidate loads P 2^(+-k), alternately above and below,
-   k = 1 ... ANCHOR_TRIES / 2. Whether single shooting resolves the ring
-   condition at a load varies from load to load where it is near its limit
-   (a cold start can succeed at P = 1 and fail at 1.2), so close candidates
-   in both directions give more chances. */
-#define ANCHOR_FACTOR 2.0
-#define ANCHOR_TRIES 20
+/* Anchor search: first loads near the target (P 2^(+-k), k = 1, 2,
+   alternately above and below: whether single shooting resolves the ring
+   condition varies from load to load near its limit), then loads of the
+   order of the scene's own unit E L (strains of order 0.1 to 1, where single
+   shooting is best conditioned), nearest to the target first. */
+static const double ANCHOR_NEAR[] = {2.0, 0.5, 4.0, 0.25};
+static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8.0};
+/* Continuations from anchors tried before the cold start gives up. */
+#define ANCHOR_CONTINUATIONS 3
 /* Steps of one bracketing shot: a trajectory that needs many more than a
    solution does is a failed one. */
 #define BRACKET_MAX_STEPS 5000L
@@ -255,16 +257,23 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
 }
 
 /* The ring residual lambda_theta(E) - 1 at pressure p0 (0: on the curve of
-   zero reaction). A trajectory that reaches the axis, goes slack or curls
-   back counts as -1, which keeps the residual increasing in lt0 (the
-   monotonicity of Section 3.2). */
-static double ring_residual(canopy_solver *S, double P, double p0, double lt0)
+   zero reaction). Most trajectories away from the root break down before E
+   (formulation.md section 3): one that collapses (reaches the axis, or ends
+   with lambda_theta < 1 where it breaks down) counts as -1, one that flares
+   out (lambda_theta > 1 there) as +1, which keeps the residual increasing in
+   lt0 (the monotonicity of Section 3.2). */
+static double ring_residual(canopy_solver *S, double P, double p0, double lt0, int *broken)
 {
-    double y0[NY], yE[NY];
+    double y0[NY], yE[NY], sf, r;
+    *broken = 1;
     if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
     int st = meridian_segment(S->mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0, S->geo.S, y0,
                               yE, 0, NULL, 0, NULL, NULL, S->shot_err);
-    return st == CANOPY_SUCCESS ? yE[Y_RB] / S->geo.rE - 1.0 : -1.0;
+    *broken = st != CANOPY_SUCCESS;
+    if (st == CANOPY_SUCCESS) return yE[Y_RB] / S->geo.rE - 1.0;
+    if (meridian_failure(S->mer, &sf, yE) != FAIL_OTHER) return -1.0;
+    geometry_eval(&S->geo, geometry_t_at(&S->geo, sf), NULL, &r, NULL, NULL, NULL, NULL);
+    return yE[Y_RB] > r ? 1.0 : -1.0;
 }
 
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope);
@@ -281,8 +290,10 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     double lt_max = (1.0 - 1e-9) * S->L / S->r0;
-    double lo = fmin(1.0, 0.99 * lt_max), flo = ring_residual(S, P, p0, lo);
+    int blo, bhi, bx;
+    double lo = fmin(1.0, 0.99 * lt_max), flo = ring_residual(S, P, p0, lo, &blo);
     double hi = lo, fhi = flo, d = BRACKET_STEP;
+    bhi = blo;
     int up_done = 0, down_done = 0;
     while (!(flo < 0.0 && fhi > 0.0)) {
         /* outwards from the start, on the side the sign calls for */
@@ -295,28 +306,28 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
         double x = up ? fmin(hi + d, lt_max) : fmax(lo - d, BRACKET_LT_MIN);
         if (up && x >= lt_max) up_done = 1;
         if (!up && x <= BRACKET_LT_MIN) down_done = 1;
-        double fx = ring_residual(S, P, p0, x);
+        double fx = ring_residual(S, P, p0, x, &bx);
         if (up)
-            lo = hi, flo = fhi, hi = x, fhi = fx;
+            lo = hi, flo = fhi, blo = bhi, hi = x, fhi = fx, bhi = bx;
         else
-            hi = lo, fhi = flo, lo = x, flo = fx;
+            hi = lo, fhi = flo, bhi = blo, lo = x, flo = fx, blo = bx;
         d = fmin(1.5 * d, BRACKET_STEP_MAX);
     }
     /* Illinois steps while both ends are genuine trajectories, else bisection */
     double mid = lo, wlo = 1.0, whi = 1.0;
     int side = 0;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
-        mid = flo > -1.0 ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
-                         : 0.5 * (lo + hi);
+        mid = !blo && !bhi ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
+                           : 0.5 * (lo + hi);
         if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
-        double fm = ring_residual(S, P, p0, mid);
-        if (fabs(fm) < BRACKET_RESIDUAL) break;
+        double fm = ring_residual(S, P, p0, mid, &bx);
+        if (!bx && fabs(fm) < BRACKET_RESIDUAL) break;
         if (fm < 0.0) {
-            lo = mid, flo = fm, wlo = 1.0;
+            lo = mid, flo = fm, blo = bx, wlo = 1.0;
             if (side < 0) whi *= 0.5;
             side = -1;
         } else {
-            hi = mid, fhi = fm, whi = 1.0;
+            hi = mid, fhi = fm, bhi = bx, whi = 1.0;
             if (side > 0) wlo *= 0.5;
             side = 1;
         }
@@ -363,11 +374,24 @@ int continuation_cold(canopy_solver *S, double P)
     if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
-    /* the nearest anchor above, then below, where single shooting resolves */
-    for (int k = 1; k <= ANCHOR_TRIES; k++) {
-        double Pa = P * pow(ANCHOR_FACTOR, k % 2 ? (k + 1) / 2 : -(k / 2));
-        if (cold_at(S, Pa) != CANOPY_SUCCESS) continue;
-        /* a long way down: more segments per unit of growth */
+    /* the anchors (see the head of the file), each load once */
+    enum { NNEAR = sizeof ANCHOR_NEAR / sizeof *ANCHOR_NEAR };
+    enum { NA = NNEAR + sizeof ANCHOR_UNITS / sizeof *ANCHOR_UNITS };
+    double cand[NA];
+    int nc = 0, tries = 0;
+    for (int i = 0; i < NNEAR; i++)
+        cand[nc++] = P * ANCHOR_NEAR[i];
+    for (int i = NNEAR; i < NA; i++) {
+        double Pa = ANCHOR_UNITS[i - NNEAR]; /* in units of E L */
+        int near = fabs(log(Pa / P)) < log(1.5);
+        for (int j = 0; j < nc; j++)
+            near = near || fabs(log(Pa / cand[j])) < log(1.5);
+        if (!near) cand[nc++] = Pa;
+    }
+    for (int i = 0; i < nc && tries < ANCHOR_CONTINUATIONS; i++) {
+        if (cold_at(S, cand[i]) != CANOPY_SUCCESS) continue;
+        tries++;
+        /* a long way: more segments per unit of growth */
         h->budget = 0.5 * S->set.growth_budget;
         int folded = 0;
         st = adapt(S, 1, 0);
@@ -375,7 +399,6 @@ int continuation_cold(canopy_solver *S, double P)
         h->budget = S->set.growth_budget;
         if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
         if (st == CANOPY_ELIMIT) return st;
-        break;
     }
     char msg[ERRMSG_LEN];
     snprintf(msg, sizeof msg, "%s", S->errmsg);

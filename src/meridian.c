@@ -57,6 +57,8 @@ struct meridian {
     int zone;
     double apex_N, apex_lambda; /* limits at r = 0 */
     int hidden;                 /* hidden_zone found a zone inside the last step */
+    int fail;                   /* how the last segment broke down (enum meridian_failure) */
+    double fail_s, fail_y[NY];  /* where, and the state there */
     long nrhs, nsteps, nshots;
 };
 
@@ -336,6 +338,24 @@ static double next_stop(const meridian *m, double s, double sb, double dir)
     return sb;
 }
 
+/* Records a breakdown of the segment (see meridian_failure). */
+static void broke(meridian *m, int kind, double s, const double *y)
+{
+    accumulate(m);
+    m->fail = kind;
+    m->fail_s = s;
+    memcpy(m->fail_y, y, sizeof m->fail_y);
+}
+
+int meridian_failure(const meridian *m, double *s, double *y)
+{
+    if (m->fail != FAIL_NONE) {
+        *s = m->fail_s;
+        memcpy(y, m->fail_y, sizeof m->fail_y);
+    }
+    return m->fail;
+}
+
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
                      int sens, const double *sout, size_t nout, sample_fn fn, void *user, char *err)
 {
@@ -351,6 +371,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     m->p0 = p0;
     m->zone = meridian_zone_of(m, sa, y);
     m->nshots++;
+    m->fail = FAIL_NONE;
     int nevents = 0, stop = 0;
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
@@ -364,7 +385,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     }
     for (long nsteps = 0;; nsteps++) {
         if (nsteps >= m->set->max_steps) {
-            accumulate(m);
+            broke(m, FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE,
                              "more than solver.max_steps = %ld steps by s = %.6g",
                              m->set->max_steps, s);
@@ -372,7 +393,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         int flag = CVode(cv, sb, yv, &s, CV_ONE_STEP);
         y = N_VGetArrayPointer(yv);
         if (flag < 0) {
-            accumulate(m);
+            broke(m, FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
                              cvode_flag_text(flag), flag);
         }
@@ -393,7 +414,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         }
         if (stop) break;
         if (info[ROOT_AXIS] || info[ROOT_SLACK] || info[ROOT_STRETCH] || info[ROOT_CURL]) {
-            accumulate(m);
+            broke(m, info[ROOT_AXIS] ? FAIL_AXIS : FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE, "%s at s = %.6g",
                              info[ROOT_AXIS]    ? "the deformed meridian reaches the axis"
                              : info[ROOT_SLACK] ? "the meridian goes slack (N_s = 0)"
@@ -403,7 +424,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         }
         if (interface) {
             if (++nevents > m->set->max_events) {
-                accumulate(m);
+                broke(m, FAIL_OTHER, s, y);
                 return set_error(err, CANOPY_EINTEGRATE,
                                  "event chattering: more than %d zone interfaces by s = %.6g",
                                  m->set->max_events, s);

@@ -342,7 +342,7 @@ static Suite *random_suite(void)
 
     TCase *cold = tcase_create("cold solves");
     tcase_add_test(cold, random_scenes_should_converge_cold_with_a_defect_below_100_rtol);
-    tcase_set_timeout(cold, 60);
+    tcase_set_timeout(cold, 900); /* 40 cold solves, five times slower under ASan */
     suite_add_tcase(s, cold);
 
     TCase *inv = tcase_create("invariances");
