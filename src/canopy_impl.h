@@ -211,6 +211,7 @@ typedef struct {
     double *x, *f, *d;     /* PCHIP knots, values, slopes */
     canopy_pressure_fn fn; /* the shape: a built-in or the user's */
     void *user;
+    double tau; /* 1; below 1 the shape is 1 + tau (f - 1) (a cold start's homotopy) */
 } pressure;
 
 int pressure_init(pressure *pr, const canopy_scene *sc, char *err);

@@ -96,10 +96,22 @@ double newton_steptol(const canopy_solver *S)
     return 1e-2 * S->set.rtol;
 }
 
+/* The mean of the pressure shape that the small-strain balance uses: where
+   the undeformed meridian widens, pressure pushes towards the load, so a
+   shape that is large there can make the mean small or negative; the
+   deformed canopy is balanced all the same (its skirt is pulled in), and
+   the mean is kept at least MEAN_SHAPE_MIN for the guesses and scales. */
+#define MEAN_SHAPE_MIN 0.1
+
+static double mean_shape(const canopy_solver *S)
+{
+    return fmax(S->fmean, MEAN_SHAPE_MIN);
+}
+
 double pressure_scale(const canopy_solver *S, double P)
 {
     double r0 = S->r0, rE = S->geo.rE;
-    return P / (M_PI * (r0 * r0 - rE * rE) * S->fmean);
+    return P / (M_PI * (r0 * r0 - rE * rE) * mean_shape(S));
 }
 
 /* Newton iterations of a continuation step: solver.step_iterations, at most
@@ -253,7 +265,7 @@ int continuation_hold(canopy_solver *S, solution *guess)
 static double ring_pressure(const canopy_solver *S, double P, double lt0)
 {
     double rb0 = S->r0 * lt0, rE = S->geo.rE;
-    return P / (M_PI * (rb0 * rb0 - rE * rE) * S->fmean);
+    return P / (M_PI * (rb0 * rb0 - rE * rE) * mean_shape(S));
 }
 
 /* The ring residual lambda_theta(E) - 1 at pressure p0 (0: on the curve of
@@ -365,6 +377,88 @@ static int cold_at(canopy_solver *S, double P)
 
 static int continue_to(canopy_solver *S, double P, int *folded);
 
+/* Homotopy in the pressure shape at load P: f_tau = 1 + tau (f - 1), from a
+   cold start at tau = 0 (uniform) to tau = 1 in steps that double after a
+   success and are quartered after a failure. */
+#define TAU_STEP 0.25
+#define TAU_STEP_MIN 1e-3
+
+/* The homotopy at load Ph from a cold start there with uniform pressure. */
+static int homotopy_at(canopy_solver *S, double Ph, double f1)
+{
+    S->pr.tau = 0.0, S->fmean = 1.0;
+    int st = continuation_cold(S, Ph);
+    double tau = 0.0, h = TAU_STEP;
+    int split_tried = 0;
+    solution g = {0};
+    while (st == CANOPY_SUCCESS && tau < 1.0) {
+        double t = fmin(1.0, tau + h);
+        S->pr.tau = t, S->fmean = 1.0 + t * (f1 - 1.0);
+        if (solution_copy(&g, &S->sol) != 0) {
+            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+            break;
+        }
+        int r = solve_and_hold(S, &g, step_iterations(S));
+        if (r >= 0) {
+            tau = t;
+            h = fmin(2.0 * h, 1.0);
+            split_tried = 0;
+            st = adapt(S, 1, 0);
+            continue;
+        }
+        S->pr.tau = tau, S->fmean = 1.0 + tau * (f1 - 1.0);
+        if (!split_tried && S->set.method != METHOD_SINGLE && S->set.nodes == 0) {
+            /* first more segments, then shorter steps */
+            int old = S->sol.nseg;
+            split_tried = 1;
+            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->sol.nseg != old) continue;
+        }
+        if ((h *= 0.25) < TAU_STEP_MIN) {
+            char why[ERRMSG_LEN];
+            snprintf(why, sizeof why, "%s", S->errmsg);
+            st = set_error(S->errmsg, CANOPY_ENOCONV,
+                           "the homotopy from uniform pressure stalled at tau = %g (%d segments): %s",
+                           tau, S->sol.nseg, why);
+        }
+    }
+    solution_free(&g);
+    S->pr.tau = 1.0, S->fmean = f1;
+    solution_free(&S->hist->prev); /* a root of another pressure shape */
+    return st;
+}
+
+/* Homotopies tried at loads below the target (each a quarter of the last):
+   the pressure shape may have no equilibrium at the target or on the way,
+   a limit load that the continuation in P then finds. */
+#define HOMOTOPY_TRIES 3
+
+static int pressure_homotopy(canopy_solver *S, double P)
+{
+    const double f1 = S->fmean;
+    double Ph = P;
+    int st = CANOPY_ENOCONV;
+    char first[ERRMSG_LEN] = "";
+    for (int k = 0; k < HOMOTOPY_TRIES; k++) {
+        st = homotopy_at(S, Ph, f1);
+        if (st == CANOPY_ELIMIT && k == 0) {
+            /* beyond the limit load of uniform pressure: below it */
+            Ph = 0.9 * S->limit_load;
+            S->limit_load = NAN;
+            st = homotopy_at(S, Ph, f1);
+        }
+        if (!first[0]) snprintf(first, sizeof first, "%s", S->errmsg);
+        if (st == CANOPY_SUCCESS && Ph != P) {
+            int folded;
+            st = continue_to(S, P, &folded);
+        }
+        if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
+        S->limit_load = NAN;
+        Ph *= 0.25;
+    }
+    S->have_solution = 0;
+    return set_error(S->errmsg, st, "from uniform pressure: %s", first);
+}
+
 int continuation_cold(canopy_solver *S, double P)
 {
     history *h = S->hist;
@@ -400,8 +494,15 @@ int continuation_cold(canopy_solver *S, double P)
         if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
         if (st == CANOPY_ELIMIT) return st;
     }
+    /* a pressure shape: from uniform pressure, where the curve of zero
+       reaction is exact (formulation.md section 4, identity 1) */
     char msg[ERRMSG_LEN];
     snprintf(msg, sizeof msg, "%s", S->errmsg);
+    if (S->pr.dist != PRES_UNIFORM && S->pr.tau == 1.0) {
+        st = pressure_homotopy(S, P);
+        if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT) return st;
+        snprintf(msg, sizeof msg, "%s", S->errmsg);
+    }
     S->have_solution = 0;
     if (!strcmp(msg, first)) return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s", first);
     return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s; from an anchor load: %s", first,

@@ -209,8 +209,9 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
         memcpy(u, uv, (size_t)n * sizeof(double));
         return CANOPY_SUCCESS;
     }
-    return set_error(err, CANOPY_ENOCONV, "KINSOL: %s, residual norm %.3g after %ld iterations",
-                     kin_flag_text(flag), *fnorm, nni);
+    return set_error(err, CANOPY_ENOCONV,
+                     "KINSOL: %s (flag %d), residual norm %.3g after %ld iterations",
+                     kin_flag_text(flag), flag, *fnorm, nni);
 }
 
 const double *newton_last_jacobian(const newton *nw, const double *u)

@@ -45,6 +45,7 @@ static void pchip_slopes(size_t n, const double *x, const double *f, double *d)
 int pressure_init(pressure *pr, const canopy_scene *sc, char *err)
 {
     memset(pr, 0, sizeof *pr);
+    pr->tau = 1.0;
     pr->dist = sc->distribution;
     pr->fn = sc->pressure_fn;
     pr->user = sc->pressure_user;
@@ -94,12 +95,17 @@ static double pchip(const pressure *pr, double chi)
 /* A user's distribution, or a built-in one (uniform: f = 1; a table). */
 double pressure_shape(const pressure *pr, double chi)
 {
+    double f;
     switch (pr->dist) {
     case PRES_USER:
-        return pr->fn(chi, pr->user);
+        f = pr->fn(chi, pr->user);
+        break;
     case PRES_TABLE:
-        return pchip(pr, chi);
+        f = pchip(pr, chi);
+        break;
     default:
         return 1.0;
     }
+    /* the homotopy from uniform pressure (tau = 0) to the shape (tau = 1) */
+    return pr->tau == 1.0 ? f : 1.0 + pr->tau * (f - 1.0);
 }
