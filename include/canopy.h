@@ -136,6 +136,12 @@ typedef struct canopy_solver canopy_solver;
 /* Maximum number of wrinkle zones reported in a result. */
 #define CANOPY_MAX_ZONES 16
 
+/* Wrinkle zones (and taut gaps between them) shorter than this fraction of
+   the meridian length S are not reported: at large stiffness the wrinkle
+   margin grazes zero near a zone end, and the integrator's root finding can
+   report zero-length zones there. */
+#define CANOPY_ZONE_MIN_FRACTION 1e-9
+
 /* The outcome of one solve at one load. Plain data: copy it freely. */
 typedef struct {
     double load;                           /* P */
@@ -159,6 +165,9 @@ typedef struct {
     long shots;                            /* meridian integrations */
     double residual_norm;                  /* final max-norm of the shooting residuals */
     double cpu_seconds;                    /* CPU time of this solve */
+    double max_rbar;   /* the largest deformed radius (the inflated radius; max_rbar / r(C)
+                          is the inflated-to-constructed ratio) */
+    double s_max_rbar; /* where it is attained */
 } canopy_result;
 
 /* A solver for the given (validated) scene; the scene is copied, so it may be
@@ -313,6 +322,31 @@ double canopy_verify_bound(const canopy_solver *solver);
 
 /* canopy_verify on n >= 2 profile points, with everything it measured. */
 int canopy_verify_detail(canopy_solver *solver, size_t n, canopy_verify_info *info);
+
+/* ------------------------------------------------------------------------ */
+/* Continuation in a scene parameter                                         */
+
+/* Called after each value of a parameter sweep: index, count, the value, its
+   status, result and the failure's message ("" on success; valid during the
+   call only); return nonzero to stop the sweep. */
+typedef int (*canopy_param_progress_fn)(size_t i, size_t n, double value, int status,
+                                        const canopy_result *res, const char *message, void *user);
+
+/* Continuation in one numeric scene key ("section.key", as canopy_scene_set
+   takes it, e.g. "cords.length" or "material.Eh"): for each of the n values
+   (in the given order) a solver of the scene with the key set to that value
+   solves at the scene's load.P. Each solve starts from the last converged
+   root of the sweep, carried over to the changed scene (Newton there, then
+   the usual continuation in P if the load was the key); where that fails,
+   or for the first value, the solve starts cold. The scene is not changed
+   (but for its message: a key that takes no number or a value the scene
+   rejects fails that value with CANOPY_EINVAL, its message naming the key).
+   res[i] and status[i] (either may be NULL) receive each value's outcome; a
+   failed value does not stop the sweep. Returns CANOPY_SUCCESS if every
+   value converged, else the first failure's status. */
+int canopy_sweep_param(canopy_scene *scene, const char *key, const double *values, size_t n,
+                       canopy_result *res, int *status, canopy_param_progress_fn progress,
+                       void *user);
 
 #ifdef __cplusplus
 }

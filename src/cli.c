@@ -50,6 +50,7 @@ static const char usage_head[] =
     "usage: canopy solve SCENE [--set SECTION.KEY=VALUE]... [--json] [--profile FILE] [--quiet]\n"
     "                          [--verify]\n"
     "       canopy sweep SCENE --loads FROM:TO:N [--log] [--out FILE] [--set ...] [--quiet]\n"
+    "       canopy sweep SCENE --vary SECTION.KEY=FROM:TO:N [--log] [--out FILE] [--set ...]\n"
     "       canopy reaction SCENE --pressures FROM:TO:N [--out FILE] [--set ...]\n"
     "       canopy critical SCENE [--loads FROM:TO] [--json] [--set ...]\n"
     "       canopy --help | --version\n"
@@ -79,10 +80,15 @@ static const char usage_sweep[] =
     "\n"
     "sweep SCENE: solves at N loads by incremental loading, one row per load:\n"
     "  # P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s\n"
-    "    max_lambda_theta top_height zones s_B1 s_D1 s_B2 s_D2 ...\n"
+    "    max_lambda_theta top_height max_rbar zones s_B1 s_D1 s_B2 s_D2 ...\n"
     "  (missing zone endpoints are nan; a failed load is a '# failed' comment line)\n"
     "  --loads FROM:TO:N  N >= 1 loads from FROM to TO, both > 0, uniformly spaced\n"
-    "  --log              space the loads geometrically instead\n"
+    "  --vary SECTION.KEY=FROM:TO:N\n"
+    "                     instead of loads: N >= 1 values of one numeric scene key, each\n"
+    "                     solved at the scene's load.P starting from the solution at the\n"
+    "                     value before; the first column is the key's value (the header\n"
+    "                     names the key), then the columns above\n"
+    "  --log              space the loads (values) geometrically instead (FROM, TO > 0)\n"
     "  --out FILE         write the table to FILE instead of standard output\n"
     "  --quiet            show no progress (shown only when standard error is a terminal)\n";
 
@@ -179,7 +185,8 @@ enum {
     OPT_LOG = 1 << 5,
     OPT_OUT = 1 << 6,
     OPT_PRESSURES = 1 << 7,
-    OPT_VERIFY = 1 << 8
+    OPT_VERIFY = 1 << 8,
+    OPT_VARY = 1 << 9
 };
 
 static const struct {
@@ -190,6 +197,7 @@ static const struct {
     {"--set", OPT_SET, 1},     {"--json", OPT_JSON, 0},           {"--profile", OPT_PROFILE, 1},
     {"--quiet", OPT_QUIET, 0}, {"--loads", OPT_LOADS, 1},         {"--log", OPT_LOG, 0},
     {"--out", OPT_OUT, 1},     {"--pressures", OPT_PRESSURES, 1}, {"--verify", OPT_VERIFY, 0},
+    {"--vary", OPT_VARY, 1},
 };
 
 /* The parsed command line of one command. Strings point into argv. */
@@ -199,7 +207,7 @@ typedef struct {
     const char **sets; /* "section.key=value" */
     size_t nsets;
     int json, quiet, log, verify;
-    const char *profile, *out, *loads, *pressures;
+    const char *profile, *out, *loads, *pressures, *vary;
 } options;
 
 /* Stores one option; value is NULL for flags. */
@@ -232,6 +240,9 @@ static void store_option(options *o, unsigned flag, const char *value)
         break;
     case OPT_VERIFY:
         o->verify = 1;
+        break;
+    case OPT_VARY:
+        o->vary = value;
         break;
     default:
         break;
@@ -518,6 +529,8 @@ static void json_result(FILE *fp, int status, const canopy_result *r, const doub
     json_number(fp, "max_lambda_s", r->max_lambda_s);
     json_number(fp, "max_lambda_theta", r->max_lambda_theta);
     json_number(fp, "top_height", r->top_height);
+    json_number(fp, "max_rbar", r->max_rbar);
+    json_number(fp, "s_max_rbar", r->s_max_rbar);
     json_number(fp, "meridian_length", r->meridian_length);
     fprintf(fp, ",\n  \"newton_iterations\": %d", r->newton_iterations);
     fprintf(fp, ",\n  \"rhs_evaluations\": %ld", r->rhs_evaluations);
@@ -560,11 +573,10 @@ static int fail(const options *o, int status, const char *msg)
 /* ------------------------------------------------------------------------ */
 /* Scene and solver                                                         */
 
-/* Reads the scene, applies --set and builds the solver. Returns 0 or an exit
-   status after reporting why; on failure *scene may still need freeing. */
-static int setup(const options *o, canopy_scene **scene, canopy_solver **solver)
+/* Reads the scene and applies --set. Returns 0 or an exit status after
+   reporting why; on failure *scene may still need freeing. */
+static int setup_scene(const options *o, canopy_scene **scene)
 {
-    *solver = NULL;
     if (!(*scene = canopy_scene_alloc())) return fail(o, CANOPY_ENOMEM, NULL);
     int st = canopy_scene_load(*scene, o->scene);
     if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
@@ -582,6 +594,16 @@ static int setup(const options *o, canopy_scene **scene, canopy_solver **solver)
        first tells invalid input from other failures. */
     st = canopy_scene_validate(*scene);
     if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
+    return 0;
+}
+
+/* Reads the scene, applies --set and builds the solver. Returns 0 or an exit
+   status after reporting why; on failure *scene may still need freeing. */
+static int setup(const options *o, canopy_scene **scene, canopy_solver **solver)
+{
+    *solver = NULL;
+    int rc = setup_scene(o, scene);
+    if (rc != 0) return rc;
     if (!(*solver = canopy_solver_alloc(*scene)))
         return fail(o, CANOPY_EINVAL, canopy_scene_errmsg(*scene));
     return 0;
@@ -631,6 +653,7 @@ static void print_summary(const canopy_result *r, const double *defect, double b
     printf("max N_s, N_theta    %.6g, %.6g\n", r->max_Ns, r->max_Ntheta);
     printf("max lambda_s, _th   %.6g, %.6g (taut zones)\n", r->max_lambda_s, r->max_lambda_theta);
     printf("top height          %.6g\n", r->top_height);
+    printf("max rbar (at s)     %.6g (%.6g)\n", r->max_rbar, r->s_max_rbar);
     printf("meridian length S   %.6g\n", r->meridian_length);
     printf("min wrinkle margin  %.6g\n", r->min_wrinkle_margin);
     if (r->apex_stretch != 0)
@@ -685,11 +708,12 @@ static int run_solve(const options *o)
 /* ------------------------------------------------------------------------ */
 /* sweep                                                                    */
 
-/* State of the sweep progress callback. */
+/* State of the sweep progress callbacks. */
 typedef struct {
     canopy_solver *solver;
     char **messages; /* the solver's message after each failed load */
     int show;        /* draw progress on stderr */
+    const char *key; /* --vary: the key */
 } sweep_ctx;
 
 static char *copy_string(const char *s)
@@ -709,18 +733,32 @@ static int sweep_progress(size_t i, size_t n, double P, int status, const canopy
     return 0;
 }
 
+static int vary_progress(size_t i, size_t n, double value, int status, const canopy_result *res,
+                         const char *message, void *user)
+{
+    sweep_ctx *ctx = user;
+    (void)res;
+    if (status < 0) ctx->messages[i] = copy_string(message);
+    if (ctx->show) fprintf(stderr, "\rsweep %zu/%zu  %s=%-14.6g", i + 1, n, ctx->key, value);
+    return 0;
+}
+
 /* status[] holds NOT_RUN for loads the sweep never reached. */
 #define NOT_RUN 1
 
-static void write_sweep(FILE *fp, const double *loads, size_t n, const canopy_result *res,
-                        const int *status, char *const *messages, int sweep_status)
+/* The sweep table; with key (--vary), a first column of its values. */
+static void write_sweep(FILE *fp, const char *key, const double *values, size_t n,
+                        const canopy_result *res, const int *status, char *const *messages,
+                        int sweep_status)
 {
     int maxz = 0;
     for (size_t i = 0; i < n; i++)
         if (status[i] == CANOPY_SUCCESS && res[i].nzones > maxz) maxz = res[i].nzones;
     if (maxz > CANOPY_MAX_ZONES) maxz = CANOPY_MAX_ZONES;
-    fputs("# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s "
-          "max_lambda_theta top_height zones",
+    fputs("# ", fp);
+    if (key) fprintf(fp, "%s ", key);
+    fputs("P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s "
+          "max_lambda_theta top_height max_rbar zones",
           fp);
     for (int k = 1; k <= maxz; k++)
         fprintf(fp, " s_B%d s_D%d", k, k);
@@ -728,15 +766,19 @@ static void write_sweep(FILE *fp, const double *loads, size_t n, const canopy_re
     for (size_t i = 0; i < n; i++) {
         if (status[i] != CANOPY_SUCCESS) {
             int st = status[i] == NOT_RUN ? sweep_status : status[i];
-            fprintf(fp, "# failed P=%.17g : ", loads[i]);
+            fprintf(fp, "# failed %s=%.17g : ", key ? key : "P", values[i]);
             put_text(fp, message_or(messages[i], st));
             fputc('\n', fp);
             continue;
         }
         const canopy_result *r = &res[i];
-        const double col[] = {r->load,      r->pressure,   r->lambda_theta0, r->wrinkle_fraction,
-                              r->max_Ns,    r->max_Ntheta, r->max_lambda_s,  r->max_lambda_theta,
-                              r->top_height};
+        if (key) {
+            put_number(fp, values[i]);
+            fputc(' ', fp);
+        }
+        const double col[] = {r->load,       r->pressure,   r->lambda_theta0, r->wrinkle_fraction,
+                              r->max_Ns,     r->max_Ntheta, r->max_lambda_s,  r->max_lambda_theta,
+                              r->top_height, r->max_rbar};
         for (size_t j = 0; j < sizeof col / sizeof col[0]; j++) {
             put_number(fp, col[j]);
             fputc(' ', fp);
@@ -754,21 +796,63 @@ static void write_sweep(FILE *fp, const double *loads, size_t n, const canopy_re
     }
 }
 
+/* Splits --vary KEY=FROM:TO:N into the key (allocated) and the values.
+   Returns 0, EXIT_USAGE or EXIT_OTHER after printing why. */
+static int parse_vary(const options *o, char **key, double **values, size_t *n)
+{
+    const char *eq = strchr(o->vary, '=');
+    if (!eq || eq == o->vary || !memchr(o->vary, '.', (size_t)(eq - o->vary))) {
+        errorf("--vary '%s' must be SECTION.KEY=FROM:TO:N", o->vary);
+        return EXIT_USAGE;
+    }
+    int rc = parse_range("--vary", eq + 1, o->log, o->log, values, n);
+    if (rc != 0) return rc;
+    if (!(*key = malloc((size_t)(eq - o->vary) + 1))) {
+        free(*values);
+        *values = NULL;
+        errorf("out of memory");
+        return EXIT_OTHER;
+    }
+    memcpy(*key, o->vary, (size_t)(eq - o->vary));
+    (*key)[eq - o->vary] = '\0';
+    return 0;
+}
+
+/* --vary: a key that takes no number, or a first value the scene rejects,
+   is invalid input, reported before any solving. Returns 0 or EXIT_INPUT. */
+static int check_key(const options *o, const canopy_scene *scene, const char *key, double value)
+{
+    char text[40];
+    snprintf(text, sizeof text, "%.17g", value);
+    canopy_scene *sc = canopy_scene_clone(scene);
+    if (!sc) return fail(o, CANOPY_ENOMEM, NULL);
+    int st = canopy_scene_set(sc, key, text, NULL);
+    if (st == CANOPY_SUCCESS) st = canopy_scene_validate(sc);
+    int rc = st < 0 ? fail(o, st, canopy_scene_errmsg(sc)) : 0;
+    canopy_scene_free(sc);
+    return rc;
+}
+
 static int run_sweep(const options *o)
 {
     canopy_scene *scene = NULL;
     canopy_solver *solver = NULL;
     double *loads = NULL;
+    char *key = NULL;
     canopy_result *res = NULL;
     int *status = NULL;
-    sweep_ctx ctx = {NULL, NULL, 0};
+    sweep_ctx ctx = {NULL, NULL, 0, NULL};
     size_t n = 0;
-    if (!o->loads) {
-        errorf("sweep needs --loads FROM:TO:N (see canopy sweep --help)");
+    if (!o->loads == !o->vary) {
+        errorf(o->loads ? "sweep takes --loads or --vary, not both (see canopy sweep --help)"
+                        : "sweep needs --loads FROM:TO:N or --vary SECTION.KEY=FROM:TO:N (see "
+                          "canopy sweep --help)");
         return EXIT_USAGE;
     }
-    int rc = parse_range("--loads", o->loads, 1, o->log, &loads, &n);
-    if (rc == 0) rc = setup(o, &scene, &solver);
+    int rc = o->vary ? parse_vary(o, &key, &loads, &n)
+                     : parse_range("--loads", o->loads, 1, o->log, &loads, &n);
+    if (rc == 0) rc = key ? setup_scene(o, &scene) : setup(o, &scene, &solver);
+    if (rc == 0 && key) rc = check_key(o, scene, key, loads[0]);
     if (rc == 0) {
         res = calloc(n, sizeof *res);
         status = malloc(n * sizeof *status);
@@ -779,21 +863,24 @@ static int run_sweep(const options *o)
         for (size_t i = 0; i < n; i++)
             status[i] = NOT_RUN;
         ctx.solver = solver;
+        ctx.key = key;
         ctx.show = !o->quiet && isatty(2);
-        int st = canopy_sweep(solver, loads, n, res, status, sweep_progress, &ctx);
+        int st = key ? canopy_sweep_param(scene, key, loads, n, res, status, vary_progress, &ctx)
+                     : canopy_sweep(solver, loads, n, res, status, sweep_progress, &ctx);
         if (ctx.show) fputc('\n', stderr);
         int first_failure = CANOPY_SUCCESS;
         for (size_t i = 0; i < n; i++) {
             if (status[i] == CANOPY_SUCCESS) continue;
             int sti = status[i] == NOT_RUN ? st : status[i];
             if (first_failure == CANOPY_SUCCESS) first_failure = sti;
-            errorf("load P=%.17g failed: %s", loads[i], message_or(ctx.messages[i], sti));
+            errorf("%s=%.17g failed: %s", key ? key : "load P", loads[i],
+                   message_or(ctx.messages[i], sti));
         }
         if (first_failure == CANOPY_SUCCESS) first_failure = st;
         output out;
         rc = output_open(&out, o->out);
         if (rc == 0) {
-            write_sweep(out.fp, loads, n, res, status, ctx.messages, st);
+            write_sweep(out.fp, key, loads, n, res, status, ctx.messages, st);
             rc = output_commit(&out);
         }
         if (rc == 0) rc = exit_status(first_failure);
@@ -804,6 +891,7 @@ static int run_sweep(const options *o)
     free(status);
     free(res);
     free(loads);
+    free(key);
     canopy_solver_free(solver);
     canopy_scene_free(scene);
     return rc;
@@ -953,7 +1041,8 @@ static const struct {
     const char *help;
 } command_table[] = {
     {"solve", OPT_SET | OPT_JSON | OPT_PROFILE | OPT_QUIET | OPT_VERIFY, run_solve, usage_solve},
-    {"sweep", OPT_SET | OPT_LOADS | OPT_LOG | OPT_OUT | OPT_QUIET, run_sweep, usage_sweep},
+    {"sweep", OPT_SET | OPT_LOADS | OPT_VARY | OPT_LOG | OPT_OUT | OPT_QUIET, run_sweep,
+     usage_sweep},
     {"reaction", OPT_SET | OPT_PRESSURES | OPT_OUT, run_reaction, usage_reaction},
     {"critical", OPT_SET | OPT_LOADS | OPT_JSON, run_critical, usage_critical},
 };

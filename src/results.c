@@ -38,7 +38,7 @@ void parabola_min(const double *s, const double *g, double *gmin, double *smin)
 
 /* The quantities whose maxima a result reports (the margin negated: its
    minimum). */
-enum { Q_NS, Q_NT, Q_LS, Q_LT, Q_NEG_MARGIN, NQ };
+enum { Q_NS, Q_NT, Q_LS, Q_LT, Q_NEG_MARGIN, Q_RB, NQ };
 
 typedef struct {
     double s, v[NQ];
@@ -113,10 +113,33 @@ static int result_sample(void *user, double s, const double *y, int zone)
         a->zone = zone;
     }
     if (zone == ZONE_WRINKLED) r->zones[r->nzones - 1][1] = s;
-    const sample_row row = {s, {pv.Ns, pv.Nt, pv.ls, pv.lt, -pv.margin}, zone};
+    const sample_row row = {s, {pv.Ns, pv.Nt, pv.ls, pv.lt, -pv.margin, y[Y_RB]}, zone};
     track_maxima(a, &row);
     a->zbE = y[Y_ZB];
     return 0;
+}
+
+/* Drops the zones shorter than CANOPY_ZONE_MIN_FRACTION S, after merging
+   zones separated by taut gaps that short (zones in increasing s). */
+static void prune_zones(canopy_result *r, double S)
+{
+    const double min_len = CANOPY_ZONE_MIN_FRACTION * S;
+    int n = 0;
+    for (int i = 0; i < r->nzones; i++) {
+        if (n > 0 && r->zones[i][0] - r->zones[n - 1][1] < min_len) {
+            r->zones[n - 1][1] = fmax(r->zones[n - 1][1], r->zones[i][1]);
+            continue;
+        }
+        r->zones[n][0] = r->zones[i][0], r->zones[n][1] = r->zones[i][1];
+        n++;
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (r->zones[i][1] - r->zones[i][0] >= min_len) {
+            r->zones[m][0] = r->zones[i][0], r->zones[m][1] = r->zones[i][1];
+            m++;
+        }
+    r->nzones = m;
 }
 
 const solution *result_solution(const canopy_solver *S)
@@ -142,6 +165,8 @@ int solution_results(canopy_solver *S, canopy_result *res)
     res->max_lambda_theta = a.best[Q_LT];
     res->min_wrinkle_margin = -a.best[Q_NEG_MARGIN];
     res->s_min_margin = a.s_best[Q_NEG_MARGIN];
+    res->max_rbar = a.best[Q_RB];
+    res->s_max_rbar = a.s_best[Q_RB];
     if (a.overflow)
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED, "more than %d wrinkle zones",
                          CANOPY_MAX_ZONES);
@@ -154,7 +179,6 @@ int solution_results(canopy_solver *S, canopy_result *res)
             double t = z[0];
             z[0] = z[1], z[1] = t;
         }
-        wl += z[1] - z[0];
     }
     for (int i = 0; down && i < res->nzones / 2; i++) {
         double b = res->zones[i][0], e = res->zones[i][1];
@@ -162,6 +186,9 @@ int solution_results(canopy_solver *S, canopy_result *res)
         res->zones[i][0] = res->zones[j][0], res->zones[i][1] = res->zones[j][1];
         res->zones[j][0] = b, res->zones[j][1] = e;
     }
+    prune_zones(res, S->geo.S);
+    for (int i = 0; i < res->nzones; i++)
+        wl += res->zones[i][1] - res->zones[i][0];
     res->load = sol->P;
     res->lambda_theta0 = sol->u[0];
     res->pressure = sol->u[1];
@@ -269,6 +296,45 @@ static void reverse_profile(canopy_profile *p)
         p->zbar[i] -= z0;
 }
 
+/* Sets the wrinkled flag of the runs of rows with flag `from` (rows in
+   increasing s) that are shorter than min_len to the other flag; with
+   inner, only runs with rows before and after them. */
+static void flip_short_runs(canopy_profile *p, int from, int inner, double min_len)
+{
+    size_t n = p->count;
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        while (j < n && p->wrinkled[j] == p->wrinkled[i])
+            j++;
+        if (p->wrinkled[i] == from && p->s[j - 1] - p->s[i] < min_len &&
+            (!inner || (i > 0 && j < n)))
+            for (size_t k = i; k < j; k++)
+                p->wrinkled[k] = !from;
+        i = j;
+    }
+}
+
+/* The profile's side of prune_zones: the rows of a taut gap shorter than
+   CANOPY_ZONE_MIN_FRACTION S between two zones become wrinkled, those of a
+   zone that short taut, and an interface row that is then written twice
+   with the same flag is kept once. */
+static void prune_profile(canopy_profile *p, double S)
+{
+    const double min_len = CANOPY_ZONE_MIN_FRACTION * S;
+    flip_short_runs(p, 0, 1, min_len);
+    flip_short_runs(p, 1, 0, min_len);
+    double *cols[] = {p->s,      p->z,  p->r,      p->zbar,     p->rbar,
+                      p->phibar, p->Ns, p->Ntheta, p->lambda_s, p->lambda_theta};
+    size_t m = 0;
+    for (size_t i = 0; i < p->count; i++) {
+        if (m > 0 && p->s[i] == p->s[m - 1] && p->wrinkled[i] == p->wrinkled[m - 1]) continue;
+        for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+            cols[c][m] = cols[c][i];
+        p->wrinkled[m++] = p->wrinkled[i];
+    }
+    p->count = m;
+}
+
 canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
 {
     if (S->set.method == METHOD_MARCH) {
@@ -303,6 +369,7 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
         canopy_profile_free(p);
         return NULL;
     }
+    prune_profile(p, S->geo.S);
     unscale_profile(S, p);
     return p;
 }

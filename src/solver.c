@@ -120,6 +120,7 @@ void unscale_result(const canopy_solver *S, canopy_result *r)
     r->max_Ns *= E, r->max_Ntheta *= E, r->min_wrinkle_margin *= E;
     r->s_min_margin *= l, r->top_height *= l, r->meridian_length *= l;
     r->apex_curvature /= l;
+    r->max_rbar *= l, r->s_max_rbar *= l;
 }
 
 void unscale_profile(const canopy_solver *S, canopy_profile *p)
@@ -416,6 +417,18 @@ static double cpu_now(void)
     return (double)clock() / CLOCKS_PER_SEC;
 }
 
+/* The march records no maximum of rbar: it comes from the march's profile
+   (scaled units). */
+static void march_max_rbar(canopy_solver *S, canopy_result *res)
+{
+    canopy_profile *p = march_profile(S, RESULT_POINTS);
+    res->max_rbar = res->s_max_rbar = NAN;
+    for (size_t i = 0; p && i < p->count; i++)
+        if (isnan(res->max_rbar) || p->rbar[i] > res->max_rbar)
+            res->max_rbar = p->rbar[i], res->s_max_rbar = p->s[i];
+    canopy_profile_free(p);
+}
+
 int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
@@ -428,6 +441,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (S->set.method == METHOD_MARCH) {
         st = march_solve(S, Ps, res);
         if (st == CANOPY_SUCCESS) {
+            march_max_rbar(S, res);
             unscale_result(S, res);
             res->load = P;
         }
@@ -483,6 +497,108 @@ int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result 
         if (status) status[i] = st;
         if (progress && progress(i, n, loads[i], st, &r, user)) break;
     }
+    return first;
+}
+
+/* ---- continuation in a scene parameter --------------------------------------------- */
+
+/* The root held by F, carried over to the solver T of the same scene with
+   one key changed: converted from F's units to T's (solver scaling), the
+   nodes stretched to T's meridian length, at T's scaled load P; Newton
+   there makes it T's held root. Returns CANOPY_SUCCESS or a failure (then
+   T holds nothing). */
+static int transplant(canopy_solver *T, const canopy_solver *F, double P)
+{
+    if (!F->have_solution || F->apex != T->apex || F->sol.start == BC_RING) return CANOPY_EINVAL;
+    solution g = {0};
+    if (solution_copy(&g, &F->sol) != 0)
+        return set_error(T->errmsg, CANOPY_ENOMEM, "out of memory");
+    /* lengths in units of L, stiffnesses in units of E (see the head of the file) */
+    const double kl = F->len / T->len, kE = F->stiff / T->stiff, ks = T->geo.S / F->geo.S;
+    g.P = P;
+    g.u[1] *= kE / kl; /* p0; u[0] (lambda_theta0 or lambda_a) has no unit */
+    for (int k = 1; k < g.nseg; k++) {
+        double *b = g.u + solution_block(k);
+        b[0] *= kl, b[2] *= kE * kl, b[3] *= kE / kl; /* rbar, F, p0 */
+    }
+    for (int k = 0; k <= g.nseg; k++)
+        g.s[k] *= ks;
+    if (g.start == BC_SKIRT) g.s[0] = 0.0, g.s[g.nseg] = T->geo.S;
+    drop_solution(T);
+    int st = continuation_hold(T, &g);
+    solution_free(&g);
+    if (st != CANOPY_SUCCESS) drop_solution(T);
+    return st;
+}
+
+/* canopy_solve of T at P, first from the root of F (may be NULL), with the
+   work of that start counted in the result. */
+static int solve_from(canopy_solver *T, const canopy_solver *F, double P, canopy_result *res)
+{
+    if (F && T->set.method != METHOD_MARCH) {
+        double t0 = cpu_now();
+        meridian_reset_stats(T->mer);
+        T->newton_iterations = 0;
+        int st = transplant(T, F, in_units(P, T->stiff * T->len));
+        long nrhs, nsteps, nshots;
+        meridian_stats(T->mer, &nrhs, &nsteps, &nshots);
+        int iters = T->newton_iterations;
+        double cpu = cpu_now() - t0;
+        if (st == CANOPY_SUCCESS && canopy_solve(T, P, res) == CANOPY_SUCCESS) {
+            res->rhs_evaluations += nrhs, res->ode_steps += nsteps, res->shots += nshots;
+            res->newton_iterations += iters;
+            res->cpu_seconds += cpu;
+            return CANOPY_SUCCESS;
+        }
+        canopy_solver_reset(T); /* cold */
+    }
+    return canopy_solve(T, P, res);
+}
+
+int canopy_sweep_param(canopy_scene *scene, const char *key, const double *values, size_t n,
+                       canopy_result *res, int *status, canopy_param_progress_fn progress,
+                       void *user)
+{
+    canopy_scene *sc = canopy_scene_clone(scene);
+    if (!sc) return set_error(scene->errmsg, CANOPY_ENOMEM, "out of memory");
+    canopy_solver *from = NULL; /* the last solver that converged */
+    int first = CANOPY_SUCCESS;
+    for (size_t i = 0; i < n; i++) {
+        canopy_result r;
+        memset(&r, 0, sizeof r);
+        char text[40];
+        snprintf(text, sizeof text, "%.17g", values[i]);
+        canopy_solver *T = NULL;
+        const char *msg = sc->errmsg;
+        int st = canopy_scene_set(sc, key, text, NULL);
+        if (st == CANOPY_SUCCESS) st = canopy_scene_validate(sc);
+        if (st == CANOPY_SUCCESS && !(T = canopy_solver_alloc(sc))) st = CANOPY_EINVAL;
+        if (T) {
+            st = solve_from(T, from, sc->P, &r);
+            msg = T->errmsg;
+        }
+        if (st != CANOPY_SUCCESS) {
+            memset(&r, 0, sizeof r);
+            r.load = sc->P;
+            if (first == CANOPY_SUCCESS) {
+                first = st;
+                set_error(scene->errmsg, st, "%s = %s: %s", key, text, msg);
+            }
+        }
+        if (res) res[i] = r;
+        if (status) status[i] = st;
+        int stop =
+            progress && progress(i, n, values[i], st, &r, st == CANOPY_SUCCESS ? "" : msg, user);
+        if (st == CANOPY_SUCCESS) {
+            canopy_solver_free(from);
+            from = T;
+        } else {
+            canopy_solver_free(T);
+        }
+        if (stop) break;
+    }
+    canopy_solver_free(from);
+    canopy_scene_free(sc);
     return first;
 }
 

@@ -194,7 +194,7 @@ assert abs(r["load"] - 0.4) < 1e-12, r["load"]
 
     run sweep "$work/scene.ini" --loads 0.2:0.4:3 --out "$work/sweep.dat" --quiet
     if [ "$rc" -eq 0 ] && [ -f "$work/sweep.dat" ] &&
-        head -n 1 "$work/sweep.dat" | grep -q '^# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s max_lambda_theta top_height zones' &&
+        head -n 1 "$work/sweep.dat" | grep -q '^# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s max_lambda_theta top_height max_rbar zones' &&
         [ "$(grep -cv '^#' "$work/sweep.dat")" -eq 3 ]; then
         pass sweep_should_write_one_row_per_load
     else
