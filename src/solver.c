@@ -369,8 +369,29 @@ static int apex_start(canopy_solver *S, double P)
 
 /* ---- solving -------------------------------------------------------------------- */
 
+typedef struct {
+    solution *ring;
+    int found;
+} ring_nodes;
+
+/* Keeps the held root's states at the interior nodes of the ring-down
+   layout (its own nodes in reverse; reported in increasing s). */
+static int collect_ring_nodes(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    ring_nodes *a = user;
+    for (int k = 1; k < a->ring->nseg; k++)
+        if (a->ring->s[k] == s) {
+            double *b = a->ring->u + solution_block(k);
+            a->found += b[2] == 0.0;
+            b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F];
+        }
+    return 0;
+}
+
 /* solver.direction = ring: the held root shot again from the ring down, on
-   the same nodes in reverse, from F_E and p0 of the held root. */
+   the same nodes in reverse, from F_E and p0 of the held root. The node
+   states are sampled here, in the held root's (opposite) direction. */
 static int shoot_ring_down(canopy_solver *S)
 {
     const solution *sol = &S->sol;
@@ -381,8 +402,15 @@ static int shoot_ring_down(canopy_solver *S)
     for (int k = 0; k <= n; k++)
         S->ring.s[k] = sol->s[n - k];
     double yE[NY];
-    int st = solution_sample(S, sol, NULL, 0, NULL, NULL, yE, S->errmsg);
-    if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->ring, S->errmsg);
+    ring_nodes a = {&S->ring, 0};
+    S->ring.P = sol->P;
+    S->ring.u[1] = sol->u[1];
+    for (int k = 1; k < n; k++)
+        S->ring.u[solution_block(k) + 3] = sol->u[1];
+    int st = solution_sample(S, sol, n > 1 ? sol->s + 1 : NULL, (size_t)(n - 1), collect_ring_nodes,
+                             &a, yE, S->errmsg);
+    if (st == CANOPY_SUCCESS && a.found != n - 1)
+        st = set_error(S->errmsg, CANOPY_EINTEGRATE, "could not sample the solution at its nodes");
     if (st == CANOPY_SUCCESS) {
         int iters;
         S->ring.u[0] = yE[Y_F];
