@@ -12,3 +12,11 @@ add_custom_target(figures
   USES_TERMINAL
   COMMENT "Drawing the paper's figures into ${PROJECT_SOURCE_DIR}/out/figures"
   VERBATIM)
+
+# Taylor's limit of a flat canopy for plots/taylor_limit.gp and
+# plots/diameter_ratio.gp (tests/taylor.h; none of the library's code).
+add_executable(canopy_taylor taylor.c)
+target_include_directories(canopy_taylor PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(canopy_taylor PRIVATE ${CANOPY_WARNINGS})
+target_link_libraries(canopy_taylor PRIVATE m)
+add_dependencies(figures canopy_taylor)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The paper's figures: runs canopy on every scene, writes the data tables to
 # OUTDIR/data/*.dat and draws OUTDIR/figures/fig03.png ... fig14.png with the
-# gnuplot scripts next to this file (plots/figNN.gp).
+# gnuplot scripts next to this file (plots/figNN.gp), and the flat family's
+# shapes.png, taylor_limit.png, diameter_ratio.png and canopy3d.png
+# (plots/shapes.gp, ...; Taylor's limit from plots/taylor.c).
 #
 #   plots/paper.sh CANOPY OUTDIR
 #
@@ -49,26 +51,22 @@ FORMAT=${FORMAT:-png}
 case $FORMAT in png | svg | pdf) ;; *) echo "paper.sh: FORMAT must be png, svg or pdf" >&2; exit 1 ;; esac
 FAST=${FAST:-0}
 JOBS=${JOBS:-$(nproc 2>/dev/null || echo 2)}
-# Loads of the sweeps (Figs. 7, 10): [P_sweep, P_max] in one ascending sweep of
-# sweep_n loads (dense sweeps are cheaper: the continuation takes no substeps);
-# [P_mid, P_sweep) in one descending sweep of mid_n loads (continued from
-# P_sweep, which reaches lower loads than an ascending start); [P_min, P_mid)
-# in one more descending sweep of low_n loads from P_mid (multiple shooting;
-# continued from P_mid: a few isolated cold solves at low loads are much slower,
-# e.g. P = 0.0149535 does not finish in minutes). Each onset or disappearance of
-# a wrinkle zone is then refined by refine_n more loads.
+# Loads of the sweeps (Figs. 7, 10): one ascending sweep of sweep_n loads,
+# geometric from P_from to P_max (a cold solve at any of these loads takes
+# well under a second now, and the sweep continues from load to load); each
+# onset or disappearance of a wrinkle zone is then refined by refine_n more
+# loads. The flat family (shapes, taylor_limit, diameter_ratio, canopy3d):
+# eh_n values of E h from 10 to 1e5 and len_n cord lengths L/(2R) = 0.5 ... 2.5.
 P_min=0.001
-P_mid=0.05
-P_sweep=0.1
 P_max=2.5
 if [ "$FAST" = 1 ]; then
     CANOPY_TIMEOUT=${CANOPY_TIMEOUT:-15}
     SWEEP_TIMEOUT=${SWEEP_TIMEOUT:-60}
-    sweep_n=120 mid_n=0 low_n=0 refine_n=8
+    P_from=0.1 sweep_n=120 refine_n=8 eh_n=9 len_n=21
 else
     CANOPY_TIMEOUT=${CANOPY_TIMEOUT:-120}
     SWEEP_TIMEOUT=${SWEEP_TIMEOUT:-600}
-    sweep_n=200 mid_n=30 low_n=40 refine_n=25
+    P_from=$P_min sweep_n=270 refine_n=25 eh_n=21 len_n=41
 fi
 ncr_list="-0.05 -0.01 -0.03 0" # the slowest first
 
@@ -154,28 +152,16 @@ brackets() {
     awk '!/^#/ && NF { w = ($4 > 0); if (n++ && w != pw) print pp, $1; pw = w; pp = $1 }' "$1"
 }
 
-# sweep NAME SCENE [--set k=v]...: data/NAME.dat, the load sweep P_min..P_max.
+# sweep NAME SCENE [--set k=v]...: data/NAME.dat, the load sweep P_from..P_max.
 sweep() {
     local name=$1 scene=$2
     shift 2
     local parts=() dest=$data/$name.dat tmp=$data/.$name
     rm -f "$dest" "$tmp".*
-    say "sweep $scene $* (${sweep_n} loads $P_sweep..$P_max)"
-    run "$name: sweep $P_sweep..$P_max" sweep "$scenes/$scene.ini" "$@" \
-        --loads "$P_sweep:$P_max:$sweep_n" --log --quiet --out "$tmp.main"
+    say "sweep $scene $* (${sweep_n} loads $P_from..$P_max)"
+    run "$name: sweep $P_from..$P_max" sweep "$scenes/$scene.ini" "$@" \
+        --loads "$P_from:$P_max:$sweep_n" --log --quiet --out "$tmp.main"
     [ -s "$tmp.main" ] && parts+=("$tmp.main")
-    if [ "$mid_n" -gt 0 ]; then
-        say "sweep $scene $* ($mid_n loads $P_sweep..$P_mid, descending)"
-        run "$name: sweep $P_sweep..$P_mid" sweep "$scenes/$scene.ini" "$@" \
-            --loads "$P_sweep:$P_mid:$mid_n" --log --quiet --out "$tmp.mid"
-        [ -s "$tmp.mid" ] && parts+=("$tmp.mid")
-    fi
-    if [ "$low_n" -gt 0 ]; then
-        say "sweep $scene $* ($low_n loads $P_mid..$P_min, descending)"
-        run "$name: sweep $P_mid..$P_min" sweep "$scenes/$scene.ini" "$@" \
-            --loads "$P_mid:$P_min:$low_n" --log --quiet --out "$tmp.low"
-        [ -s "$tmp.low" ] && parts+=("$tmp.low")
-    fi
     [ ${#parts[@]} -gt 0 ] || { warn "$name: no load converged"; return; }
     merge "$dest" "${parts[@]}"
     # Refine where a wrinkle zone appears or vanishes: at the critical loads of
@@ -226,6 +212,62 @@ fig03() {
         >"$data/fig03_geometry.dat.tmp" && mv "$data/fig03_geometry.dat.tmp" "$data/fig03_geometry.dat"
 }
 
+# vary NAME SCENE KEY=FROM:TO:N [options]...: data/NAME.dat, the continuation
+# in one scene key (canopy sweep --vary) at the scene's load.
+vary() {
+    local name=$1 scene=$2 range=$3
+    shift 3
+    rm -f "$data/$name.dat"
+    say "sweep $scene --vary $range $*"
+    run "$name: sweep --vary $range" sweep "$scenes/$scene.ini" --vary "$range" "$@" \
+        --quiet --out "$data/$name.dat"
+}
+
+# key SCENE SECTION.KEY: a key's value in a shipped scene file (the flat
+# family's dimensions for Taylor's limit; no numbers are typed in here).
+key() {
+    awk -v sec="${2%%.*}" -v k="${2#*.}" '
+        /^\[/ { s = substr($0, 2, index($0, "]") - 2) }
+        s == sec && $1 == k && $2 == "=" { v = $3 }
+        END { print v }' "$scenes/$1.ini"
+}
+
+# Taylor's limit of the flat scene (plots/taylor.c on tests/taylor.h): the
+# helper built next to CANOPY by CMake (build/plots/canopy_taylor), else
+# compiled here with cc.
+taylor_tables() {
+    local t=${CANOPY_TAYLOR:-$(dirname "$canopy")/plots/canopy_taylor}
+    if [ ! -x "$t" ]; then
+        t=$data/.canopy_taylor
+        ${CC:-cc} -O2 -std=c11 -I"$plots/../tests" "$plots/taylor.c" -lm -o "$t" ||
+            { warn "taylor: plots/taylor.c does not compile"; return; }
+    fi
+    local P R v L
+    P=$(key flat load.P) R=$(key flat shape.radius) v=$(key flat shape.vent) L=$(key flat cords.length)
+    "$t" "$P" "$R" "$v" "$L" >"$data/taylor_flat.dat" || warn "taylor: no Taylor shape at L = $L"
+    # the cord lengths of diameter_flat_L, finer
+    "$t" "$P" "$R" "$v" $(awk -v R="$R" 'BEGIN { for (i = 0; i <= 80; i++) printf "%.6g ", R * (1 + i / 20) }') \
+        >"$data/taylor_diameter.dat" || warn "taylor: no Taylor shape at some L"
+    [ "$t" = "$data/.canopy_taylor" ] && rm -f "$t"
+}
+
+# revolve PROFILE OUT: the deformed meridian of a profile turned about the
+# axis, for the 3-D figure: blocks of rows "x y z wrinkled", one per angle
+# (5 degrees apart), blank lines between (gnuplot's grid for pm3d).
+revolve() {
+    [ -s "$1" ] || { rm -f "$2"; return; }
+    awk 'BEGIN { print "# x y zbar wrinkled (the deformed meridian turned about the axis)" }
+        !/^#/ && NF { n++; r[n] = $5; z[n] = $4; w[n] = $11 }
+        END {
+            pi = atan2(0, -1)
+            for (a = 0; a <= 72; a++) {
+                t = 2 * pi * a / 72
+                for (i = 1; i <= n; i++) printf "%.9g %.9g %.9g %d\n", r[i] * cos(t), r[i] * sin(t), z[i], w[i]
+                print ""
+            }
+        }' "$1" >"$2.tmp" && mv "$2.tmp" "$2"
+}
+
 # The main part is one { ... } block, parsed whole before it runs: bash reads a
 # script as it goes, and with background jobs running it once resumed from a
 # wrong offset (a syntax error after a 10-minute run).
@@ -244,7 +286,19 @@ for P in 0.1 0.3 0.4; do spawn profile "apex_P${P}" elliptic_apex "$P"; done
 spawn profile elliptic_P0.3 elliptic_hole 0.3
 spawn profile elliptic_nonuniform_P0.3 elliptic_hole_nonuniform 0.3
 spawn profile elliptic_orthotropic_P0.3 elliptic_hole_orthotropic 0.3
+# The flat family: meridians at Eh = 10 and 100 (shapes; flat at 100 also for
+# canopy3d), Taylor's limit in Eh (taylor_limit), the cord length (diameter_ratio).
+for sc in flat cone extended_skirt; do
+    for Eh in 10 100; do spawn profile "shape_${sc}_Eh$Eh" "$sc" "$(key "$sc" load.P)" --set material.Eh=$Eh; done
+done
+spawn vary taylor_flat_Eh flat "material.Eh=10:100000:$eh_n" --log
+spawn vary diameter_flat_L flat \
+    "cords.length=$(key flat shape.radius):$(awk -v R="$(key flat shape.radius)" 'BEGIN { print 5 * R }'):$len_n" \
+    --set material.Eh=1000
+spawn taylor_tables
 wait
+revolve "$data/parabolic_P0.4_Ncr0.dat" "$data/canopy3d_parabolic_P0.4.dat"
+revolve "$data/shape_flat_Eh100.dat" "$data/canopy3d_flat_Eh100.dat"
 rm -f "$data"/*.tmp.* "$data"/.err.* 2>/dev/null
 t_data=$(date +%s)
 say "data done in $((t_data - t_start)) s"
@@ -260,6 +314,10 @@ draw() { # draw SCRIPT OUTPUT
 for n in 03 06 07 08 09 10 11 12 13 14; do
     rm -f "$figs/fig$n.$FORMAT"
     draw "$plots/fig$n.gp" "$figs/fig$n.$FORMAT"
+done
+for n in shapes taylor_limit diameter_ratio canopy3d; do
+    rm -f "$figs/$n.$FORMAT"
+    draw "$plots/$n.gp" "$figs/$n.$FORMAT"
 done
 if [ -f "$plots/work_precision.gp" ]; then
     wp=$data/work_precision.dat

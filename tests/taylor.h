@@ -24,6 +24,7 @@
 #define CANOPY_TAYLOR_H
 
 #include <math.h>
+#include <stddef.h>
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846

@@ -34,7 +34,7 @@ echo "test_figures: plots/paper.sh (FAST=1) took $(($(date +%s) - start)) s, exi
 [ $rc -eq 0 ] || bad "plots/paper.sh exited with $rc"
 
 # Sizes of plots/common.gp: 1000x700, the 3x2 panel figures 1100x1000.
-size_of() { case $1 in fig09 | fig12) echo "1100 1000" ;; *) echo "1000 700" ;; esac; }
+size_of() { case $1 in fig09 | fig12 | shapes) echo "1100 1000" ;; *) echo "1000 700" ;; esac; }
 
 # u32 BYTES-OFFSET FILE: the big-endian 32-bit number at that offset.
 u32() { od -An -tu1 -j "$1" -N4 "$2" | awk '{ print (($1 * 256 + $2) * 256 + $3) * 256 + $4 }'; }
@@ -50,29 +50,30 @@ blank_png() { # W H -> path of an empty PNG of that size
     echo "$f"
 }
 
-for n in 03 06 07 08 09 10 11 12 13 14; do
-    f=$out/figures/fig$n.png
+for n in fig03 fig06 fig07 fig08 fig09 fig10 fig11 fig12 fig13 fig14 \
+    shapes taylor_limit diameter_ratio canopy3d; do
+    f=$out/figures/$n.png
     if [ ! -s "$f" ]; then
-        bad "fig$n.png missing"
+        bad "$n.png missing"
         continue
     fi
     sig=$(od -An -tx1 -N8 "$f" | tr -d ' \n')
-    [ "$sig" = 89504e470d0a1a0a ] || { bad "fig$n.png is not a PNG (signature $sig)"; continue; }
+    [ "$sig" = 89504e470d0a1a0a ] || { bad "$n.png is not a PNG (signature $sig)"; continue; }
     chunk=$(od -An -c -j12 -N4 "$f" | tr -d ' \n')
-    [ "$chunk" = IHDR ] || { bad "fig$n.png: first chunk is '$chunk', not IHDR"; continue; }
+    [ "$chunk" = IHDR ] || { bad "$n.png: first chunk is '$chunk', not IHDR"; continue; }
     w=$(u32 16 "$f")
     h=$(u32 20 "$f")
-    read -r ew eh <<<"$(size_of "fig$n")"
-    [ "$w" = "$ew" ] && [ "$h" = "$eh" ] || bad "fig$n.png is ${w}x$h, expected ${ew}x$eh"
+    read -r ew eh <<<"$(size_of "$n")"
+    [ "$w" = "$ew" ] && [ "$h" = "$eh" ] || bad "$n.png is ${w}x$h, expected ${ew}x$eh"
     b=$(blank_png "$w" "$h")
     bs=$(stat -c %s "$b")
     fs=$(stat -c %s "$f")
     if cmp -s "$f" "$b"; then
-        bad "fig$n.png is blank"
+        bad "$n.png is blank"
     elif [ "$fs" -lt $((4 * bs)) ] || [ "$fs" -lt 10000 ]; then
-        bad "fig$n.png is nearly blank ($fs bytes; an empty ${w}x$h PNG is $bs bytes)"
+        bad "$n.png is nearly blank ($fs bytes; an empty ${w}x$h PNG is $bs bytes)"
     else
-        echo "ok fig$n.png ${w}x$h, $fs bytes"
+        echo "ok $n.png ${w}x$h, $fs bytes"
     fi
 done
 
