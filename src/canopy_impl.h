@@ -430,6 +430,14 @@ int solution_sample(const canopy_solver *S, const solution *sol, const double *s
 
 /* ---- shooting (shooting.c) ------------------------------------------------------ */
 
+/* Residual tolerances of Newton. */
+double newton_ftol(const canopy_solver *S);
+double newton_steptol(const canopy_solver *S);
+/* The mean of the pressure shape in the small-strain balance (at least 0.1),
+   and the small-strain pressure at load P (identity 4). */
+double shoot_mean_shape(const canopy_solver *S);
+double pressure_scale(const canopy_solver *S, double P);
+
 typedef struct shooter shooter;
 shooter *shooter_alloc(void);
 void shooter_free(shooter *sh);
@@ -480,11 +488,6 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
 /* d(lambda_theta0, p0)/dP of the held root (from the skirt) in the user's
    units. Returns 0, or -1 without one. */
 int continuation_tangent(const canopy_solver *S, double t[2]);
-/* Residual tolerances of Newton. */
-double newton_ftol(const canopy_solver *S);
-double newton_steptol(const canopy_solver *S);
-/* The small-strain pressure at load P (identity 4). */
-double pressure_scale(const canopy_solver *S, double P);
 
 /* ---- results (results.c) --------------------------------------------------------- */
 
@@ -496,7 +499,7 @@ const solution *result_solution(const canopy_solver *S);
    solution. */
 int solution_results(canopy_solver *S, canopy_result *res);
 void parabola_min(const double *s, const double *g, double *gmin, double *smin);
-/* Converts a result, profile from scaled to the user's units (solver.c). */
+/* Converts a result, profile from scaled to the user's units. */
 void unscale_result(const canopy_solver *S, canopy_result *res);
 void unscale_profile(const canopy_solver *S, canopy_profile *p);
 

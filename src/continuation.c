@@ -86,34 +86,6 @@ void history_free(history *h)
     free(h);
 }
 
-double newton_ftol(const canopy_solver *S)
-{
-    return fmax(1e-1 * S->set.rtol, 1e-11);
-}
-
-double newton_steptol(const canopy_solver *S)
-{
-    return 1e-2 * S->set.rtol;
-}
-
-/* The mean of the pressure shape that the small-strain balance uses: where
-   the undeformed meridian widens, pressure pushes towards the load, so a
-   shape that is large there can make the mean small or negative; the
-   deformed canopy is balanced all the same (its skirt is pulled in), and
-   the mean is kept at least MEAN_SHAPE_MIN for the guesses and scales. */
-#define MEAN_SHAPE_MIN 0.1
-
-static double mean_shape(const canopy_solver *S)
-{
-    return fmax(S->fmean, MEAN_SHAPE_MIN);
-}
-
-double pressure_scale(const canopy_solver *S, double P)
-{
-    double r0 = S->r0, rE = S->geo.rE;
-    return P / (M_PI * (r0 * r0 - rE * rE) * mean_shape(S));
-}
-
 /* Newton iterations of a continuation step: solver.step_iterations, at most
    solver.max_iterations. */
 static int step_iterations(const canopy_solver *S)
@@ -265,7 +237,7 @@ int continuation_hold(canopy_solver *S, solution *guess)
 static double ring_pressure(const canopy_solver *S, double P, double lt0)
 {
     double rb0 = S->r0 * lt0, rE = S->geo.rE;
-    return P / (M_PI * (rb0 * rb0 - rE * rE) * mean_shape(S));
+    return P / (M_PI * (rb0 * rb0 - rE * rE) * shoot_mean_shape(S));
 }
 
 /* The ring residual lambda_theta(E) - 1 at pressure p0 (0: on the curve of
@@ -416,9 +388,10 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
         if ((h *= 0.25) < TAU_STEP_MIN) {
             char why[ERRMSG_LEN];
             snprintf(why, sizeof why, "%s", S->errmsg);
-            st = set_error(S->errmsg, CANOPY_ENOCONV,
-                           "the homotopy from uniform pressure stalled at tau = %g (%d segments): %s",
-                           tau, S->sol.nseg, why);
+            st = set_error(
+                S->errmsg, CANOPY_ENOCONV,
+                "the homotopy from uniform pressure stalled at tau = %g (%d segments): %s", tau,
+                S->sol.nseg, why);
         }
     }
     solution_free(&g);

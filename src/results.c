@@ -215,6 +215,33 @@ int solution_results(canopy_solver *S, canopy_result *res)
     return CANOPY_SUCCESS;
 }
 
+/* ---- the user's units (solver.c) ---- */
+
+void unscale_result(const canopy_solver *S, canopy_result *r)
+{
+    const double l = S->len, E = S->stiff;
+    r->load *= E * l, r->reaction *= E * l;
+    r->pressure *= E / l;
+    for (int i = 0; i < r->nzones; i++)
+        r->zones[i][0] *= l, r->zones[i][1] *= l;
+    r->max_Ns *= E, r->max_Ntheta *= E, r->min_wrinkle_margin *= E;
+    r->s_min_margin *= l, r->top_height *= l, r->meridian_length *= l;
+    r->apex_curvature /= l;
+    r->max_rbar *= l, r->s_max_rbar *= l;
+}
+
+void unscale_profile(const canopy_solver *S, canopy_profile *p)
+{
+    const double l = S->len, E = S->stiff;
+    for (size_t i = 0; i < p->count; i++) {
+        /* the apex itself, and N_theta = N_cr in wrinkle zones, exactly */
+        if (S->apex && p->s[i] == S->geo.S) p->r[i] = p->rbar[i] = p->phibar[i] = 0.0;
+        p->s[i] *= l, p->z[i] *= l, p->r[i] *= l, p->zbar[i] *= l, p->rbar[i] *= l;
+        p->Ns[i] *= E;
+        p->Ntheta[i] = p->wrinkled[i] ? S->scene->N_cr : p->Ntheta[i] * E;
+    }
+}
+
 /* ---- profiles ---------------------------------------------------------------- */
 
 typedef struct {
@@ -372,12 +399,4 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
     prune_profile(p, S->geo.S);
     unscale_profile(S, p);
     return p;
-}
-
-void canopy_profile_free(canopy_profile *p)
-{
-    if (!p) return;
-    free(p->s), free(p->z), free(p->r), free(p->zbar), free(p->rbar), free(p->phibar);
-    free(p->Ns), free(p->Ntheta), free(p->lambda_s), free(p->lambda_theta), free(p->wrinkled);
-    free(p);
 }

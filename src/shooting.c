@@ -29,6 +29,38 @@
 #define PLACE_POINTS 2001
 #define MAX_SEGMENTS 4000
 
+/* Residual tolerance of the shooting equations: a tenth of the integration
+   tolerance, below which the residuals are integration noise; below about
+   1e-11 they are round-off amplified by the conditioning of shooting
+   (formulation.md section 3). */
+double newton_ftol(const canopy_solver *S)
+{
+    return fmax(1e-1 * S->set.rtol, 1e-11);
+}
+
+double newton_steptol(const canopy_solver *S)
+{
+    return 1e-2 * S->set.rtol;
+}
+
+/* The mean of the pressure shape that the small-strain balance uses: where
+   the undeformed meridian widens, pressure pushes towards the load, so a
+   shape that is large there can make the mean small or negative; the
+   deformed canopy is balanced all the same (its skirt is pulled in), and
+   the mean is kept at least MEAN_SHAPE_MIN for the guesses and scales. */
+#define MEAN_SHAPE_MIN 0.1
+
+double shoot_mean_shape(const canopy_solver *S)
+{
+    return fmax(S->fmean, MEAN_SHAPE_MIN);
+}
+
+double pressure_scale(const canopy_solver *S, double P)
+{
+    double r0 = S->r0, rE = S->geo.rE;
+    return P / (M_PI * (r0 * r0 - rE * rE) * shoot_mean_shape(S));
+}
+
 struct shooter {
     newton *nw;
     int N, mu; /* size of nw; mu < 0: dense */
@@ -311,18 +343,22 @@ static void reverse(double *x, size_t n)
 typedef struct {
     double *u;
     const double *nodes;
-    int k, nseg;
+    int k, step, found; /* the next interior node expected, +-1, how many found */
 } node_acc;
 
-/* Keeps the states at the nodes (reported in the order of integration). */
+/* Keeps the states at the interior nodes, reported in the order in which the
+   source solution is integrated: that of the nodes (step +1) or the reverse
+   (step -1). Interface rows repeat s and are skipped. */
 static int collect_nodes(void *user, double s, const double *y, int zone)
 {
     (void)zone;
     node_acc *a = user;
-    if (a->k >= a->nseg || s != a->nodes[a->k]) return 0;
+    if (a->found > 0 && s == a->nodes[a->k - a->step]) return 0;
+    if (s != a->nodes[a->k]) return 0;
     double *b = a->u + solution_block(a->k);
     b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F];
-    a->k++;
+    a->k += a->step;
+    a->found++;
     return 0;
 }
 
@@ -339,10 +375,11 @@ int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, c
     int down = solution_descending(dst);
     for (int k = 0; k < n - 1; k++)
         asc[k] = down ? dst->s[n - 1 - k] : dst->s[k + 1];
-    node_acc a = {dst->u, dst->s, 1, n};
+    int same = solution_descending(src) == down;
+    node_acc a = {dst->u, dst->s, same ? 1 : n - 1, same ? 1 : -1, 0};
     int st = solution_sample(S, src, asc, (size_t)(n - 1), collect_nodes, &a, NULL, err);
     free(asc);
-    if (st == CANOPY_SUCCESS && a.k != n)
+    if (st == CANOPY_SUCCESS && a.found != n - 1)
         st = set_error(err, CANOPY_EINTEGRATE, "could not sample the solution at its nodes");
     return st;
 }

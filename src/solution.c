@@ -122,3 +122,11 @@ int solution_sample(const canopy_solver *S, const solution *sol, const double *s
     free(rev);
     return st;
 }
+
+void canopy_profile_free(canopy_profile *p)
+{
+    if (!p) return;
+    free(p->s), free(p->z), free(p->r), free(p->zbar), free(p->rbar), free(p->phibar);
+    free(p->Ns), free(p->Ntheta), free(p->lambda_s), free(p->lambda_theta), free(p->wrinkled);
+    free(p);
+}

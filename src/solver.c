@@ -110,31 +110,6 @@ static void scale_scene(canopy_solver *S, canopy_scene *sc)
     }
 }
 
-void unscale_result(const canopy_solver *S, canopy_result *r)
-{
-    const double l = S->len, E = S->stiff;
-    r->load *= E * l, r->reaction *= E * l;
-    r->pressure *= E / l;
-    for (int i = 0; i < r->nzones; i++)
-        r->zones[i][0] *= l, r->zones[i][1] *= l;
-    r->max_Ns *= E, r->max_Ntheta *= E, r->min_wrinkle_margin *= E;
-    r->s_min_margin *= l, r->top_height *= l, r->meridian_length *= l;
-    r->apex_curvature /= l;
-    r->max_rbar *= l, r->s_max_rbar *= l;
-}
-
-void unscale_profile(const canopy_solver *S, canopy_profile *p)
-{
-    const double l = S->len, E = S->stiff;
-    for (size_t i = 0; i < p->count; i++) {
-        /* the apex itself, and N_theta = N_cr in wrinkle zones, exactly */
-        if (S->apex && p->s[i] == S->geo.S) p->r[i] = p->rbar[i] = p->phibar[i] = 0.0;
-        p->s[i] *= l, p->z[i] *= l, p->r[i] *= l, p->zbar[i] *= l, p->rbar[i] *= l;
-        p->Ns[i] *= E;
-        p->Ntheta[i] = p->wrinkled[i] ? S->scene->N_cr : p->Ntheta[i] * E;
-    }
-}
-
 /* ---- set-up ---------------------------------------------------------------------- */
 
 /* The mean of the pressure shape f weighted by the projected area of the
@@ -369,29 +344,8 @@ static int apex_start(canopy_solver *S, double P)
 
 /* ---- solving -------------------------------------------------------------------- */
 
-typedef struct {
-    solution *ring;
-    int found;
-} ring_nodes;
-
-/* Keeps the held root's states at the interior nodes of the ring-down
-   layout (its own nodes in reverse; reported in increasing s). */
-static int collect_ring_nodes(void *user, double s, const double *y, int zone)
-{
-    (void)zone;
-    ring_nodes *a = user;
-    for (int k = 1; k < a->ring->nseg; k++)
-        if (a->ring->s[k] == s) {
-            double *b = a->ring->u + solution_block(k);
-            a->found += b[2] == 0.0;
-            b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F];
-        }
-    return 0;
-}
-
 /* solver.direction = ring: the held root shot again from the ring down, on
-   the same nodes in reverse, from F_E and p0 of the held root. The node
-   states are sampled here, in the held root's (opposite) direction. */
+   the same nodes in reverse, from F_E and p0 of the held root. */
 static int shoot_ring_down(canopy_solver *S)
 {
     const solution *sol = &S->sol;
@@ -402,15 +356,8 @@ static int shoot_ring_down(canopy_solver *S)
     for (int k = 0; k <= n; k++)
         S->ring.s[k] = sol->s[n - k];
     double yE[NY];
-    ring_nodes a = {&S->ring, 0};
-    S->ring.P = sol->P;
-    S->ring.u[1] = sol->u[1];
-    for (int k = 1; k < n; k++)
-        S->ring.u[solution_block(k) + 3] = sol->u[1];
-    int st = solution_sample(S, sol, n > 1 ? sol->s + 1 : NULL, (size_t)(n - 1), collect_ring_nodes,
-                             &a, yE, S->errmsg);
-    if (st == CANOPY_SUCCESS && a.found != n - 1)
-        st = set_error(S->errmsg, CANOPY_EINTEGRATE, "could not sample the solution at its nodes");
+    int st = solution_sample(S, sol, NULL, 0, NULL, NULL, yE, S->errmsg);
+    if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->ring, S->errmsg);
     if (st == CANOPY_SUCCESS) {
         int iters;
         S->ring.u[0] = yE[Y_F];
@@ -438,6 +385,27 @@ static int settle(canopy_solver *S, canopy_result *res)
                        "meridian (accepted: %.3g)",
                        res->residual_norm, tol);
     return st;
+}
+
+/* A cold start (from an anchor load, or from uniform pressure) can end on
+   a root of the shooting equations whose meridian does not satisfy the ODE
+   between the nodes to the tolerance (boundary layers, spurious branches):
+   its profile is checked a posteriori (canopy_verify, a few ms) and
+   rejected above canopy_verify_bound. Not without a hole: the apex cap is
+   not a solution of the ODE (its error is of order apex_eps_phi^2). */
+static int check_cold(canopy_solver *S)
+{
+    canopy_verify_info info;
+    int st = canopy_verify_detail(S, CANOPY_VERIFY_POINTS, &info);
+    if (st != CANOPY_SUCCESS) return st;
+    double bound = canopy_verify_bound(S);
+    /* a re-integration that breaks down (an infinite defect: very stiff
+       cloth) proves nothing either way */
+    if (info.defect <= bound || info.failed > 0) return CANOPY_SUCCESS;
+    return set_error(S->errmsg, CANOPY_ENOCONV,
+                     "the cold start ended on a root whose meridian fails the a-posteriori check "
+                     "(defect %.3g > 100 rtol = %.3g at s = %.6g)",
+                     info.defect, bound, info.s);
 }
 
 static double cpu_now(void)
@@ -475,11 +443,13 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         }
         return st;
     }
-    if (!S->have_solution && S->apex)
+    int cold = !S->have_solution;
+    if (cold && S->apex)
         st = apex_start(S, Ps);
     else
         st = continuation_reach(S, Ps);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
+    if (st == CANOPY_SUCCESS && cold && !S->apex) st = check_cold(S);
     /* a warm start that fails may still succeed cold */
     if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && S->have_solution && st != CANOPY_ENOMEM) {
         char msg[ERRMSG_LEN];
@@ -487,6 +457,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         drop_solution(S);
         st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
+        if (st == CANOPY_SUCCESS && !S->apex) st = check_cold(S);
         if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
     }
     if (st != CANOPY_SUCCESS) {
