@@ -35,7 +35,10 @@
 #define MAX_CATEGORIES 64
 #define NFAMILIES 3
 
-enum outcome { OK = 0, DEFECT, FAILED };
+/* LIMIT: the load exceeds the canopy's limit load, and a cold solve at
+   LIMIT_CHECK times that load converges with a small defect. */
+enum outcome { OK = 0, DEFECT, FAILED, LIMIT };
+#define LIMIT_CHECK 0.98
 
 typedef struct {
     unsigned long long seed;
@@ -117,7 +120,24 @@ static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
     st = canopy_solve(s, canopy_scene_load_P(sc), &res);
     r->cpu = cpu_now() - t0;
     r->status = st;
-    if (st != CANOPY_SUCCESS) {
+    if (st == CANOPY_ELIMIT) {
+        /* the same scene just below the limit load must solve */
+        double Pl = LIMIT_CHECK * canopy_solver_limit_load(s);
+        canopy_solver_reset(s);
+        canopy_verify_info info;
+        int ls = canopy_solve(s, Pl, &res);
+        if (ls == CANOPY_SUCCESS) ls = canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info);
+        if (ls == CANOPY_SUCCESS && info.defect <= canopy_verify_bound(s)) {
+            r->outcome = LIMIT;
+            snprintf(r->msg, sizeof r->msg, "limit load %.10g (%.2f of it converges)",
+                     canopy_solver_limit_load(s) > 0 ? Pl / LIMIT_CHECK : Pl, LIMIT_CHECK);
+        } else {
+            r->outcome = FAILED;
+            snprintf(r->msg, sizeof r->msg, "limit load %.10g, but %.2f of it fails: %s",
+                     Pl / LIMIT_CHECK, LIMIT_CHECK,
+                     ls == CANOPY_SUCCESS ? "defect too large" : canopy_solver_errmsg(s));
+        }
+    } else if (st != CANOPY_SUCCESS) {
         r->outcome = FAILED;
         snprintf(r->msg, sizeof r->msg, "%s", canopy_solver_errmsg(s));
     } else {
@@ -149,8 +169,9 @@ static double percent(int k, int n)
 /* The report, in plain text or markdown. */
 static void report(FILE *f, int md, const scene_run *runs, int n, const category *cats, int ncat)
 {
-    int count[3] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
+    int count[4] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
     double *t = malloc((size_t)n * sizeof *t), tsum = 0.0, dmax = 0.0;
+    int slow[3] = {-1, -1, -1};
     for (int i = 0; i < n; i++) {
         count[runs[i].outcome]++;
         fam_n[runs[i].family]++;
@@ -176,6 +197,8 @@ static void report(FILE *f, int md, const scene_run *runs, int n, const category
                 percent(count[OK], n));
         fprintf(f, "| converged, defect too large | %d | %.1f %% |\n", count[DEFECT],
                 percent(count[DEFECT], n));
+        fprintf(f, "| beyond a limit load (0.98 of it converges) | %d | %.1f %% |\n", count[LIMIT],
+                percent(count[LIMIT], n));
         fprintf(f, "| failed | %d | %.1f %% |\n\n", count[FAILED], percent(count[FAILED], n));
         fprintf(f, "| family | scenes | converged |\n|---|---|---|\n");
         for (int k = 0; k < NFAMILIES; k++)
@@ -205,8 +228,23 @@ static void report(FILE *f, int md, const scene_run *runs, int n, const category
             percent(count[OK], n));
     fprintf(f, "  converged, defect too large     %4d  %5.1f %%\n", count[DEFECT],
             percent(count[DEFECT], n));
+    fprintf(f, "  beyond a limit load (0.98 ok)   %4d  %5.1f %%\n", count[LIMIT],
+            percent(count[LIMIT], n));
     fprintf(f, "  failed                          %4d  %5.1f %%\n", count[FAILED],
             percent(count[FAILED], n));
+    /* the slowest scenes */
+    for (int k = 0; k < 3 && k < n; k++) {
+        int w = -1;
+        for (int i = 0; i < n; i++) {
+            int taken = 0;
+            for (int j = 0; j < k; j++)
+                taken = taken || slow[j] == i;
+            if (!taken && (w < 0 || runs[i].cpu > runs[w].cpu)) w = i;
+        }
+        slow[k] = w;
+        fprintf(f, "  slowest %d: seed %llu, %.3g s (%s)\n", k + 1, runs[w].seed, runs[w].cpu,
+                runs[w].outcome == OK ? "converged" : canopy_status_word(runs[w].status));
+    }
     for (int k = 0; k < NFAMILIES; k++)
         fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n", family_names[k], fam_n[k],
                 fam_ok[k], percent(fam_ok[k], fam_n[k]));

@@ -387,6 +387,7 @@ struct canopy_solver {
     struct shooter *sh;
     struct history *hist;
     double limit_load; /* scaled; NAN unless the last solve ended at a limit load */
+    double limit_lt;   /* lambda_theta0 there */
     int newton_iterations;
     char errmsg[ERRMSG_LEN];
     char shot_err[ERRMSG_LEN];

@@ -271,32 +271,69 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
     return st;
 }
 
+/* A sample of the ring residual on the scan of bracket. */
+typedef struct {
+    double x, f;
+    int broken;
+} sample;
+
+/* Whether a and b (a.x < b.x) bracket a root; 2 if both are genuine
+   trajectories, 1 if one broke down (the sign change may be a jump). */
+static int brackets(const sample *a, const sample *b)
+{
+    if (!((a->f < 0.0 && b->f > 0.0) || (a->f > 0.0 && b->f < 0.0))) return 0;
+    return a->broken || b->broken ? 1 : 2;
+}
+
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
-    double lt_max = (1.0 - 1e-9) * S->L / S->r0;
-    int blo, bhi, bx;
-    double lo = fmin(1.0, 0.99 * lt_max), flo = ring_residual(S, P, p0, lo, &blo);
-    double hi = lo, fhi = flo, d = BRACKET_STEP;
-    bhi = blo;
-    int up_done = 0, down_done = 0;
-    while (!(flo < 0.0 && fhi > 0.0)) {
-        /* outwards from the start, on the side the sign calls for */
-        int up = flo < 0.0;
-        if ((up && up_done) || (!up && down_done))
-            return set_error(S->errmsg, CANOPY_ENOCONV,
-                             "no start: the ring residual keeps its sign for lambda_theta0 in "
-                             "[%g, %g]",
-                             lo, hi);
-        double x = up ? fmin(hi + d, lt_max) : fmax(lo - d, BRACKET_LT_MIN);
-        if (up && x >= lt_max) up_done = 1;
-        if (!up && x <= BRACKET_LT_MIN) down_done = 1;
-        double fx = ring_residual(S, P, p0, x, &bx);
-        if (up)
-            lo = hi, flo = fhi, blo = bhi, hi = x, fhi = fx, bhi = bx;
-        else
-            hi = lo, fhi = flo, bhi = blo, lo = x, flo = fx, blo = bx;
-        d = fmin(1.5 * d, BRACKET_STEP_MAX);
+    /* the scan: outwards from lambda_theta0 = 1 on both sides alternately,
+       by steps growing to BRACKET_STEP_MAX, until a sign change between two
+       genuine trajectories; failing that, the first sign change that
+       involves a broken one */
+    /* on the curve of zero reaction rb0 > r_E (identity 1 with p > 0) */
+    const double lt_max = (1.0 - 1e-9) * S->L / S->r0;
+    const double lt_min = fmax(BRACKET_LT_MIN, (1.0 + 1e-6) * S->geo.rE / S->r0);
+    if (!(lt_min < lt_max))
+        return set_error(S->errmsg, CANOPY_ENOCONV,
+                         "the cords are too short: the skirt cannot open wider than the vent "
+                         "(L = %g, vent radius %g)",
+                         S->L * S->len, S->geo.rE * S->len);
+    const double x0 = fmin(fmax(1.0, 1.01 * lt_min), 0.99 * lt_max);
+    sample c = {x0, 0.0, 0}, up, down, best[2] = {{0}}, fallback[2] = {{0}};
+    c.f = ring_residual(S, P, p0, x0, &c.broken);
+    up = down = c;
+    int found = 0, have_fallback = 0, up_done = 0, down_done = 0;
+    for (double d = BRACKET_STEP; !found && !(up_done && down_done);
+         d = fmin(1.5 * d, BRACKET_STEP_MAX)) {
+        for (int side = 0; side < 2 && !found; side++) {
+            int go_up = side == 0;
+            if (go_up ? up_done : down_done) continue;
+            sample *last = go_up ? &up : &down, n;
+            n.x = go_up ? fmin(last->x + d, lt_max) : fmax(last->x - d, lt_min);
+            if (go_up && n.x >= lt_max) up_done = 1;
+            if (!go_up && n.x <= lt_min) down_done = 1;
+            n.f = ring_residual(S, P, p0, n.x, &n.broken);
+            const sample *lo = go_up ? last : &n, *hi = go_up ? &n : last;
+            int kind = brackets(lo, hi);
+            if (kind == 2) {
+                best[0] = *lo, best[1] = *hi, found = 1;
+            } else if (kind == 1 && !have_fallback) {
+                fallback[0] = *lo, fallback[1] = *hi, have_fallback = 1;
+            }
+            *last = n;
+        }
     }
+    if (!found && !have_fallback)
+        return set_error(S->errmsg, CANOPY_ENOCONV,
+                         "no start: the ring residual keeps its sign for lambda_theta0 in "
+                         "[%g, %g]",
+                         down.x, up.x);
+    const sample *b = found ? best : fallback;
+    /* orient so that f(lo) < 0 < f(hi) */
+    int flip = b[0].f > 0.0;
+    double lo = b[0].x, hi = b[1].x, flo = flip ? -b[0].f : b[0].f, fhi = flip ? -b[1].f : b[1].f;
+    int blo = b[0].broken, bhi = b[1].broken, bx;
     /* Illinois steps while both ends are genuine trajectories, else bisection */
     double mid = lo, wlo = 1.0, whi = 1.0;
     int side = 0;
@@ -305,6 +342,7 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
                            : 0.5 * (lo + hi);
         if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
         double fm = ring_residual(S, P, p0, mid, &bx);
+        if (flip) fm = -fm;
         if (!bx && fabs(fm) < BRACKET_RESIDUAL) break;
         if (fm < 0.0) {
             lo = mid, flo = fm, blo = bx, wlo = 1.0;
@@ -563,6 +601,7 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             solution_free(&m);
             if (st == CANOPY_SUCCESS) {
                 S->limit_load = Pbest;
+                S->limit_lt = l1;
                 st = CANOPY_ELIMIT;
             }
             break;

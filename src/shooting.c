@@ -55,10 +55,13 @@ double shoot_mean_shape(const canopy_solver *S)
     return fmax(S->fmean, MEAN_SHAPE_MIN);
 }
 
+/* For a scale, the projected area r0^2 - rE^2 is kept at least a tenth of
+   r0^2: a vent wider than the skirt gives no positive small-strain pressure
+   (the skirt must flare out past the vent's radius first). */
 double pressure_scale(const canopy_solver *S, double P)
 {
     double r0 = S->r0, rE = S->geo.rE;
-    return P / (M_PI * (r0 * r0 - rE * rE) * shoot_mean_shape(S));
+    return P / (M_PI * fmax(r0 * r0 - rE * rE, 0.1 * r0 * r0) * shoot_mean_shape(S));
 }
 
 struct shooter {

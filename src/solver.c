@@ -464,8 +464,11 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
         if (st == CANOPY_ELIMIT) {
-            set_error(S->errmsg, st, "P = %g exceeds the limit load %.10g of this canopy", P,
-                      canopy_solver_limit_load(S));
+            double beta = asin(fmin(S->r0 * S->limit_lt / S->L, 1.0)) * 180.0 / M_PI;
+            set_error(S->errmsg, st,
+                      "P = %g exceeds the limit load %.10g of this canopy (there lambda_theta0 = "
+                      "%.6g, the cords at %.3g degrees from the axis)",
+                      P, canopy_solver_limit_load(S), S->limit_lt, beta);
         } else {
             drop_solution(S);
             set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
