@@ -9,7 +9,7 @@
  *   (24)-(25) R = 2 pi F_E sin(phb_E) = 0 for the F_E > 0 of every admissible
  *   trajectory. (The reaction R / P itself is no good residual: where N_s(E)
  *   is tiny it vanishes on the spurious F_E -> 0 as well, with a jump of
- *   phibar in the last interval.)
+ *   phibar in the last interval.) The residual is sin(phb_E).
  *
  *   Ring start (BC_RING), unknowns (F_E, p0): rb = r_E, phb = 0 at E.
  *   Apex start (BC_APEX), unknowns (lambda_a, p0): the spherical cap of the
@@ -62,11 +62,11 @@ int bc_start_state(const canopy_solver *S, int start, double P, const double *u0
     }
 }
 
-void bc_end_residuals(const canopy_solver *S, int start, double P, const double *y,
+void bc_end_residuals(const canopy_solver *S, const solution *sol, double P, const double *y,
                       const double *dy, int ncol, double *f, double *jac, double *dfdP)
 {
     double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F], sn = sin(phb), cs = cos(phb);
-    if (start == BC_SKIRT) {
+    if (sol->start == BC_SKIRT) {
         double rE = S->geo.rE;
         f[0] = rb / rE - 1.0;
         f[1] = sn;

@@ -406,7 +406,7 @@ int bc_start_state(const canopy_solver *S, int start, double P, const double *u0
 /* The two end residuals at the end state y of the last segment, and, if jac,
    their derivatives (2 x ncol, column-major) along ncol directions dy (3 each:
    d(rb, phb, F)), and, if dfdP, their explicit derivative in P. */
-void bc_end_residuals(const canopy_solver *S, int start, double P, const double *y,
+void bc_end_residuals(const canopy_solver *S, const solution *sol, double P, const double *y,
                       const double *dy, int ncol, double *f, double *jac, double *dfdP);
 /* The skirt state (6), (17)-(21) for hoop stretch lt0, for the march and the
    reaction; -1 if rb0 >= L. */

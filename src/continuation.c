@@ -51,8 +51,12 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
 /* Steps of one bracketing shot: a trajectory that needs many more than a
    solution does is a failed one. */
 #define BRACKET_MAX_STEPS 5000L
-/* Sensitivity of single shooting above which the layout gets more segments. */
+/* Sensitivity |d(lambda_theta(E) - 1)/d log u| of single shooting above
+   which the layout gets more segments, and below which many segments hand
+   back to one (hysteresis: a hand-back that fails on the next step costs a
+   failed Newton solve and a new layout). */
 #define SENS_MULTIPLE 1e5
+#define SENS_SINGLE 2e4
 /* Newton iterations of a cold start (it converges in 2-7 where it does). */
 #define COLD_ITERATIONS 15
 /* Limit loads: steps in lambda_theta0 (relative) and their count. */
@@ -107,7 +111,7 @@ static int tangent_room(history *h, int N)
 /* One Newton solve of the held layout's system at sol (its P, its guess):
    on success sol becomes the held solution, the one held before the
    previous one of the predictor. */
-static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
+static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, double max_sens)
 {
     history *h = S->hist;
     int N = solution_unknowns(sol->nseg), iters = 0;
@@ -118,6 +122,10 @@ static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
     }
     int st = shoot_solve(S, S->sh, sol, -1, max_iters, t, &iters, S->errmsg);
     S->newton_iterations += iters;
+    if (st == CANOPY_SUCCESS && shoot_sensitivity(S->sh) > max_sens) {
+        free(t);
+        return set_error(S->errmsg, CANOPY_ENOCONV, "single shooting too ill-conditioned");
+    }
     if (st == CANOPY_SUCCESS) {
         if (S->have_solution && S->sol.nseg == sol->nseg && S->sol.P != sol->P) {
             solution tmp = h->prev;
@@ -137,6 +145,11 @@ static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
     }
     free(t);
     return st < 0 ? st : iters;
+}
+
+static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
+{
+    return solve_and_hold_if(S, sol, max_iters, INFINITY);
 }
 
 /* The guess at load P from the held solution (see the head of the file). */
@@ -201,15 +214,16 @@ static int adapt(canopy_solver *S, int may_merge, int split)
         solution_free(&tp);
     if (want == 1) {
         /* back to one segment only if it reproduces the root well conditioned */
-        int r = solve_and_hold(S, &t, step_iterations(S));
-        solution_free(&tp);
-        if (r >= 0 && shoot_sensitivity(S->sh) <= SENS_MULTIPLE) {
-            solution_free(&t);
-            return CANOPY_SUCCESS;
+        int r = solve_and_hold_if(S, &t, step_iterations(S), SENS_SINGLE);
+        if (r >= 0 && tp.nseg == 1) {
+            /* the previous root on one segment keeps the predictor curved */
+            solution_free(&h->prev);
+            h->prev = tp;
+            tp.s = tp.u = NULL;
         }
-        /* stay with the segments held before */
+        solution_free(&tp);
         solution_free(&t);
-        return r >= 0 ? adapt(S, 0, 0) : CANOPY_SUCCESS;
+        return CANOPY_SUCCESS; /* else the segments held before stay */
     }
     solution_free(&h->prev);
     h->prev = tp;
@@ -287,10 +301,10 @@ static int brackets(const sample *a, const sample *b)
 
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
-    /* the scan: outwards from lambda_theta0 = 1 on both sides alternately,
-       by steps growing to BRACKET_STEP_MAX, until a sign change between two
-       genuine trajectories; failing that, the first sign change that
-       involves a broken one */
+    /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
+       there points to, by steps growing to BRACKET_STEP_MAX, until a sign
+       change between two genuine trajectories; failing that, the first sign
+       change that involves a broken one */
     /* on the curve of zero reaction rb0 > r_E (identity 1 with p > 0) */
     const double lt_max = (1.0 - 1e-9) * S->L / S->r0;
     const double lt_min = fmax(BRACKET_LT_MIN, (1.0 + 1e-6) * S->geo.rE / S->r0);
@@ -304,11 +318,13 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
     c.f = ring_residual(S, P, p0, x0, &c.broken);
     up = down = c;
     int found = 0, have_fallback = 0, up_done = 0, down_done = 0;
-    for (double d = BRACKET_STEP; !found && !(up_done && down_done);
-         d = fmin(1.5 * d, BRACKET_STEP_MAX)) {
-        for (int side = 0; side < 2 && !found; side++) {
-            int go_up = side == 0;
-            if (go_up ? up_done : down_done) continue;
+    /* the side the sign at x0 points to first (the residual increases with
+       lambda_theta0), then the other */
+    int first_up = c.f < 0.0;
+    for (int pass = 0; pass < 2 && !found; pass++) {
+        int go_up = pass == 0 ? first_up : !first_up;
+        for (double d = BRACKET_STEP; !found && !(go_up ? up_done : down_done);
+             d = fmin(1.5 * d, BRACKET_STEP_MAX)) {
             sample *last = go_up ? &up : &down, n;
             n.x = go_up ? fmin(last->x + d, lt_max) : fmax(last->x - d, lt_min);
             if (go_up && n.x >= lt_max) up_done = 1;

@@ -196,7 +196,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
     res->wrinkle_fraction = wl / S->geo.S;
     if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
     double f[2];
-    bc_end_residuals(S, sol->start, sol->P, yend, NULL, 0, f, NULL, NULL);
+    bc_end_residuals(S, sol, sol->P, yend, NULL, 0, f, NULL, NULL);
     res->residual_norm = fmax(fabs(f[0]), fabs(f[1]));
     if (down) {
         res->top_height = -yend[Y_ZB];

@@ -190,7 +190,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         for (int j = 0; j < nc; j++)
             memcpy(dirs[j], dcol[j], sizeof dirs[j]);
         memcpy(dirs[nc], dPe, sizeof dirs[nc]);
-        bc_end_residuals(S, sol->start, P, y, &dirs[0][0], nc + 1, f + r, jac ? J : NULL, dfe);
+        bc_end_residuals(S, sol, P, y, &dirs[0][0], nc + 1, f + r, jac ? J : NULL, dfe);
         if (!jac) continue;
         for (int j = 0; j < nc; j++) {
             *jac_at(sh, jac, r, c0 + j) = J[2 * j];

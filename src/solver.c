@@ -387,7 +387,7 @@ static int settle(canopy_solver *S, canopy_result *res)
     return st;
 }
 
-/* A cold start (from an anchor load, or from uniform pressure) can end on
+/* A cold start can end on
    a root of the shooting equations whose meridian does not satisfy the ODE
    between the nodes to the tolerance (boundary layers, spurious branches):
    its profile is checked a posteriori (canopy_verify, a few ms) and
