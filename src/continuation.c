@@ -407,7 +407,7 @@ static int continue_to(canopy_solver *S, double P, int *folded);
    cold start at tau = 0 (uniform) to tau = 1 in steps that double after a
    success and are quartered after a failure. */
 #define TAU_STEP 0.25
-#define TAU_STEP_MIN 1e-3
+#define TAU_STEP_MIN (1.0 / 64)
 
 /* The homotopy at load Ph from a cold start there with uniform pressure. */
 static int homotopy_at(canopy_solver *S, double Ph, double f1)
@@ -457,7 +457,7 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
 /* Homotopies tried at loads below the target (each a quarter of the last):
    the pressure shape may have no equilibrium at the target or on the way,
    a limit load that the continuation in P then finds. */
-#define HOMOTOPY_TRIES 3
+#define HOMOTOPY_TRIES 2
 
 static int pressure_homotopy(canopy_solver *S, double P)
 {

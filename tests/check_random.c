@@ -247,6 +247,41 @@ END_TEST
 
 /* ---- the generator and canopy_verify ------------------------------------------ */
 
+/* The paper's scenes solved cold with the stiffness scaled by k = 0.1, 1, 10,
+   100 and the load alike (formulation.md section 7): the same stretches and
+   p / k, to rounding. */
+START_TEST(paper_scenes_should_give_the_same_stretches_at_every_stiffness)
+{
+    static const char *const names[] = {"parabolic_hole", "elliptic_hole", "elliptic_apex"};
+    static const double k[] = {0.1, 1.0, 10.0, 100.0};
+    const char *src = getenv("CANOPY_SOURCE_DIR");
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        canopy_result r[4];
+        for (size_t j = 0; j < 4; j++) {
+            char path[1024], v[64];
+            snprintf(path, sizeof path, "%s/examples/scenes/%s.ini", src ? src : ".", names[i]);
+            canopy_scene *sc = canopy_scene_alloc();
+            ck_assert_int_eq(canopy_scene_load(sc, path), CANOPY_SUCCESS);
+            double P = canopy_scene_load_P(sc);
+            /* Eh = 1 and N_cr of the scene files, times k */
+            snprintf(v, sizeof v, "%.17g", k[j]);
+            set(sc, "material.Eh", v);
+            const char *ncr = strcmp(names[i], "elliptic_apex") == 0 ? "-0.002" : "0";
+            snprintf(v, sizeof v, "%.17g", k[j] * strtod(ncr, NULL));
+            set(sc, "material.N_cr", v);
+            r[j] = solve_once(sc, P * k[j]);
+            canopy_scene_free(sc);
+        }
+        for (size_t j = 1; j < 4; j++) {
+            ck_assert_close(r[j].lambda_theta0, r[0].lambda_theta0, INVARIANCE_RTOL, 0);
+            ck_assert_close(r[j].pressure / k[j], r[0].pressure / k[0], INVARIANCE_RTOL, 0);
+            ck_assert_close(r[j].max_lambda_s, r[0].max_lambda_s, INVARIANCE_RTOL, 0);
+            ck_assert_int_eq(r[j].nzones, r[0].nzones);
+        }
+    }
+}
+END_TEST
+
 START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
 {
     int rejected = 0, apex = 0;
@@ -346,6 +381,7 @@ static Suite *random_suite(void)
     suite_add_tcase(s, cold);
 
     TCase *inv = tcase_create("invariances");
+    tcase_add_test(inv, paper_scenes_should_give_the_same_stretches_at_every_stiffness);
     tcase_add_loop_test(inv, stiffness_times_k_should_keep_the_shape_and_scale_p_by_k, 0,
                         INVARIANCE_COUNT);
     tcase_add_loop_test(inv, size_times_k_should_keep_the_stretches_and_scale_p_by_one_over_k, 0,
