@@ -16,7 +16,7 @@
  * relative order phibar_Q^2 and vanishes with apex_eps_phi. The cold start
  * (from the same canopy with a small hole) is in continuation.c.
  */
-#include "canopy_impl.h"
+#include "apex.h"
 
 #include <math.h>
 

@@ -18,7 +18,8 @@
  *   (rb0 + L cos phb0) / L = 0 ((17)-(18)), carrying the load, 2 pi F0 sin(phb0) / P - 1 = 0 ((6),
  * I = 0).
  */
-#include "canopy_impl.h"
+#include "bc.h"
+#include "apex.h"
 
 #include <math.h>
 #include <string.h>

@@ -25,7 +25,9 @@
  * nearest load, in factors of 4 above (then below) the target, at which it
  * can; the continuation goes from there.
  */
-#include "canopy_impl.h"
+#include "continuation.h"
+#include "bc.h"
+#include "shooting.h"
 
 #include <float.h>
 #include <math.h>

@@ -21,7 +21,7 @@
  * while the canopy stays wrinkled (a second zone born or one of several dying)
  * is located by bisection on the zone count.
  */
-#include "canopy_impl.h"
+#include "results.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -2,7 +2,7 @@
  * Status codes and per-object error messages. No global state: each scene
  * and solver owns its message buffer.
  */
-#include "canopy_impl.h"
+#include "common.h"
 
 #include <stdio.h>
 

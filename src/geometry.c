@@ -13,7 +13,7 @@
  * continuous and only dr/ds jumps, so the corners are listed for the
  * integrator to stop at.
  */
-#include "canopy_impl.h"
+#include "geometry.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -44,7 +44,8 @@
  * Arclength: the paper's chords Delta s_m; reported positions are scaled by
  * S / sum(Delta s_m), an O(Delta z^2) correction, so that s(E) = S.
  */
-#include "canopy_impl.h"
+#include "march.h"
+#include "bc.h"
 
 #include <math.h>
 #include <stdlib.h>

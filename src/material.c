@@ -9,7 +9,7 @@
  *   in lambda_s); for N_cr < 0 the pseudo hoop stretch solving (42) = N_cr is
  *   found the same way.
  */
-#include "canopy_impl.h"
+#include "material.h"
 
 #include <math.h>
 

@@ -27,7 +27,7 @@
  * at each corner (its stop time) and restarts there, as at an interface;
  * a corner is not a zone event.
  */
-#include "canopy_impl.h"
+#include "meridian.h"
 #include "sundials_compat.h"
 
 #include <cvode/cvode.h>

@@ -5,7 +5,7 @@
  * meridian integration inside the line search is a recoverable error for
  * KINSOL, which then shortens the step.
  */
-#include "canopy_impl.h"
+#include "newton.h"
 #include "sundials_compat.h"
 
 #include <kinsol/kinsol.h>

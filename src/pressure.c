@@ -5,7 +5,7 @@
  * and the three-point end rule of MATLAB's and SciPy's pchip, so that the
  * interpolant keeps the data's monotonicity and never undershoots below zero.
  */
-#include "canopy_impl.h"
+#include "pressure.h"
 
 #include <math.h>
 #include <stdlib.h>

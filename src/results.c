@@ -6,7 +6,10 @@
  * meridian profile. The arrays of a profile belong to it. Results are in
  * scaled units here; solver.c converts them.
  */
-#include "canopy_impl.h"
+#include "results.h"
+#include "apex.h"
+#include "bc.h"
+#include "march.h"
 
 #include <math.h>
 #include <stdlib.h>

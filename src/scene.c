@@ -15,7 +15,7 @@
 /* The XSI strerror_r (not the GNU one): strerror is not thread-safe. */
 #define _POSIX_C_SOURCE 200809L
 
-#include "canopy_impl.h"
+#include "scene.h"
 
 #include <ini.h>
 

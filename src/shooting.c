@@ -18,7 +18,9 @@
  * P takes its column (only the skirt state depends on P, so the column
  * stays inside the band).
  */
-#include "canopy_impl.h"
+#include "shooting.h"
+#include "bc.h"
+#include "newton.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -6,7 +6,10 @@
  * results, profiles and critical loads read a solution through
  * solution_sample alone.
  */
-#include "canopy_impl.h"
+#include "solution.h"
+#include "apex.h"
+#include "bc.h"
+#include "solver_impl.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -14,7 +14,13 @@
  * and checks it: the end conditions of the sampled solution must hold to
  * 1000 rtol (the acceptance scales with the tolerance).
  */
-#include "canopy_impl.h"
+#include "solver_impl.h"
+#include "apex.h"
+#include "continuation.h"
+#include "march.h"
+#include "newton.h"
+#include "results.h"
+#include "shooting.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -27,7 +27,7 @@
  * (formulation.md section 4, identity 1) and otherwise is evaluated by
  * piecewise quadratic quadrature on the profile, zone by zone.
  */
-#include "canopy_impl.h"
+#include "solver_impl.h"
 
 #include <math.h>
 #include <stdlib.h>

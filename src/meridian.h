@@ -1,0 +1,66 @@
+/* One segment of the meridian ODE (meridian.c). Private to the library. */
+#ifndef CANOPY_MERIDIAN_H
+#define CANOPY_MERIDIAN_H
+
+#include "geometry.h"
+#include "material.h"
+#include "pressure.h"
+
+/* ---- meridian integrator (meridian.c) ---------------------------------------- */
+
+/* State of the meridian ODE (formulation.md section 1): rbar, zbar, phibar
+   and F = r N_s. The undeformed meridian is a known function of s
+   (geometry_t_at), so it is not integrated: r(S) = r_E holds exactly. */
+enum { Y_RB = 0, Y_ZB, Y_PHB, Y_F, NY };
+/* The sensitivities travel with the state: Phi = d(rb, phb, F)(s) /
+   d(rb, phb, F)(s_a), 3x3 row-major, and psi = d(rb, phb, F)(s) / d p0. */
+enum { Y_PHI = NY, Y_PSI = NY + 9, NYS = NY + 12 };
+
+enum zone { ZONE_TAUT = 0, ZONE_WRINKLED = 1 };
+
+/* Called at every requested output point and at every zone interface (twice:
+   with the old and then with the new zone). Return nonzero to stop. */
+typedef int (*sample_fn)(void *user, double s, const double *y, int zone);
+
+/* Pointwise quantities at a state (closure of formulation.md section 1). */
+typedef struct {
+    double z, r, Ns, Nt, ls, lt, margin; /* margin = N_theta,taut - N_cr */
+    double r_s;                          /* dr/ds of the undeformed meridian */
+    double dmargin[2];                   /* d margin / d(N_s, lambda_theta) */
+    int zone;
+} point_values;
+
+typedef struct meridian meridian;
+
+meridian *meridian_alloc(const geometry *g, const material *mat, const pressure *pr,
+                         const solver_settings *set, char *err);
+void meridian_free(meridian *m);
+
+/* Integrates from sa to sb starting at y0 (NY values) with
+   pressure magnitude p0, the zone taken from the state. yout receives the
+   NYS values at sb with the sensitivities relative to sa when sens is set,
+   else NY values (a cheaper integration); sb < sa integrates
+   downwards. Outputs at sout[0..nout) (ordered from sa to sb) go to fn. On failure returns a
+   negative status with a message in err naming s and the cause. */
+int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
+                     int sens, const double *sout, size_t nout, sample_fn fn, void *user,
+                     char *err);
+
+/* How the last meridian_segment broke down: FAIL_NONE (it did not), FAIL_AXIS
+   (the deformed meridian reached the axis) or FAIL_OTHER; with a breakdown,
+   s and y (NY values) receive where and the state there. */
+enum meridian_failure { FAIL_NONE = 0, FAIL_AXIS, FAIL_OTHER };
+int meridian_failure(const meridian *m, double *s, double *y);
+
+/* The zone a state belongs to and its pointwise values at arclength s. */
+int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);
+int meridian_zone_of(const meridian *m, double s, const double *y);
+
+/* The limits N_s and lambda_theta at r = 0 for meridian_point (the apex). */
+void meridian_set_apex(meridian *m, double N, double lambda);
+
+/* Counters accumulated over all segments since the last reset. */
+void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots);
+void meridian_reset_stats(meridian *m);
+
+#endif /* CANOPY_MERIDIAN_H */

@@ -1,0 +1,45 @@
+/* Shooting on any number of segments (shooting.c). Private to the library. */
+#ifndef CANOPY_SHOOTING_H
+#define CANOPY_SHOOTING_H
+
+#include "solver_impl.h"
+
+/* ---- shooting (shooting.c) ------------------------------------------------------ */
+
+/* Residual tolerances of Newton. */
+double newton_ftol(const canopy_solver *S);
+double newton_steptol(const canopy_solver *S);
+/* The mean of the pressure shape in the small-strain balance (at least 0.1),
+   and the small-strain pressure at load P (identity 4). */
+double shoot_mean_shape(const canopy_solver *S);
+double pressure_scale(const canopy_solver *S, double P);
+
+typedef struct shooter shooter;
+shooter *shooter_alloc(void);
+void shooter_free(shooter *sh);
+
+/* Newton on the shooting equations of the layout of sol at load P from the
+   unknowns in sol (overwritten with the root). With fix >= 0 the unknown
+   u[0] is held at the value in sol and P becomes the unknown instead
+   (natural parameter lambda_theta0, for passing limit loads); *P is then
+   updated. On success the tangent du/dP (or d(P, u1...)/du0 with fix) is in
+   tangent (may be NULL). */
+int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
+                double *tangent, int *iters, char *err);
+/* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one
+   segment, else 0. */
+double shoot_sensitivity(const shooter *sh);
+/* The growth int kappa ds of the layout from its node values (no
+   integration): the total and the largest over one segment. */
+double shoot_growth(const canopy_solver *S, const solution *sol, double *worst);
+/* The number of segments the settings ask for at total growth g. */
+int shoot_segments_for(const canopy_solver *S, double g, double budget);
+/* A new layout of nseg segments (nseg <= 0: automatic from the growth, with
+   the given budget per segment) for the solution src, sampled at its nodes;
+   nodes also at corners of the undeformed meridian. */
+int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
+                   solution *dst, char *err);
+/* Samples src at the nodes of the layout dst (keeps dst's layout). */
+int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, char *err);
+
+#endif /* CANOPY_SHOOTING_H */
