@@ -16,6 +16,7 @@
  */
 #include "solver_impl.h"
 #include "apex.h"
+#include "bc.h"
 #include "continuation.h"
 #include "march.h"
 #include "newton.h"
