@@ -46,7 +46,9 @@
    condition varies from load to load near its limit), then loads of the
    order of the scene's own unit E L (strains of order 0.1 to 1, where single
    shooting is best conditioned), nearest to the target first. */
-static const double ANCHOR_NEAR[] = {2.0, 0.5, 4.0, 0.25};
+static const double ANCHOR_NEAR[] = {2.0, 4.0, 0.5, 0.25};
+/* Below this load (in units of E L) the near anchors above are skipped. */
+#define ANCHOR_FAR_BELOW (1.0 / 64)
 static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8.0};
 /* Continuations from anchors tried before the cold start gives up. */
 #define ANCHOR_CONTINUATIONS 3
@@ -497,20 +499,24 @@ int continuation_cold(canopy_solver *S, double P)
     if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
-    /* the anchors (see the head of the file), each load once */
+    /* the anchors (see the head of the file), each load once: just above the
+       target (unless it is far below the scene's unit, where single shooting
+       near it is hopeless), the unit's loads, then just below */
     enum { NNEAR = sizeof ANCHOR_NEAR / sizeof *ANCHOR_NEAR };
     enum { NA = NNEAR + sizeof ANCHOR_UNITS / sizeof *ANCHOR_UNITS };
     double cand[NA];
     int nc = 0, tries = 0;
-    for (int i = 0; i < NNEAR; i++)
-        cand[nc++] = P * ANCHOR_NEAR[i];
-    for (int i = NNEAR; i < NA; i++) {
-        double Pa = ANCHOR_UNITS[i - NNEAR]; /* in units of E L */
-        int near = fabs(log(Pa / P)) < log(1.5);
-        for (int j = 0; j < nc; j++)
-            near = near || fabs(log(Pa / cand[j])) < log(1.5);
-        if (!near) cand[nc++] = Pa;
-    }
+    for (int pass = 0; pass < 3; pass++)
+        for (int i = 0; i < (pass == 1 ? NA - NNEAR : NNEAR); i++) {
+            double f = pass == 1 ? 0.0 : ANCHOR_NEAR[i];
+            if (pass == 0 && (f < 1.0 || P < ANCHOR_FAR_BELOW)) continue;
+            if (pass == 2 && f > 1.0) continue;
+            double Pa = pass == 1 ? ANCHOR_UNITS[i] : P * f; /* the unit loads in units of E L */
+            int near = fabs(log(Pa / P)) < log(1.5);
+            for (int j = 0; j < nc; j++)
+                near = near || fabs(log(Pa / cand[j])) < log(1.5);
+            if (!near) cand[nc++] = Pa;
+        }
     for (int i = 0; i < nc && tries < ANCHOR_CONTINUATIONS; i++) {
         if (cold_at(S, cand[i]) != CANOPY_SUCCESS) continue;
         tries++;
