@@ -78,8 +78,9 @@ else
 fi
 
 # ---- failures --------------------------------------------------------------------
-# One Newton iteration cannot converge from a cold start: every solve fails.
-run critical "$scene" --loads 1.5:2.2 --set solver.max_iterations=1 --json
+# One Newton iteration and one continuation step cannot converge from a cold
+# start: every solve fails.
+run critical "$scene" --loads 1.5:2.2 --set solver.max_iterations=1 --set solver.max_cont_steps=1 --json
 if [ "$rc" -eq 3 ] && [ "${err#canopy: }" != "$err" ] &&
     [ "${out#*\"status\": \"noconv\"}" != "$out" ] && [ "${out#*\"message\"}" != "$out" ]; then
     pass critical_with_failing_solves_should_exit_3_with_status_and_message
