@@ -120,15 +120,18 @@ static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, dou
     history *h = S->hist;
     int N = solution_unknowns(sol->nseg), iters = 0;
     double *t = malloc((size_t)N * sizeof *t);
-    if (!t || tangent_room(h, N) != 0) {
-        free(t);
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    }
+    if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     int st = shoot_solve(S, S->sh, sol, -1, max_iters, t, &iters, S->errmsg);
     S->newton_iterations += iters;
     if (st == CANOPY_SUCCESS && shoot_sensitivity(S->sh) > max_sens) {
         free(t);
         return set_error(S->errmsg, CANOPY_ENOCONV, "single shooting too ill-conditioned");
+    }
+    /* the tangent's room only for a root that is held (it must match the
+       held layout) */
+    if (st == CANOPY_SUCCESS && tangent_room(h, N) != 0) {
+        free(t);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     if (st == CANOPY_SUCCESS) {
         if (S->have_solution && S->sol.nseg == sol->nseg && S->sol.P != sol->P) {
