@@ -415,6 +415,7 @@ static int continue_to(canopy_solver *S, double P, int *folded);
    success and are quartered after a failure. */
 #define TAU_STEP 0.25
 #define TAU_STEP_MIN (1.0 / 64)
+#define TAU_STEPS 24
 
 /* The homotopy at load Ph from a cold start there with uniform pressure. */
 static int homotopy_at(canopy_solver *S, double Ph, double f1)
@@ -424,7 +425,13 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
     double tau = 0.0, h = TAU_STEP;
     int split_tried = 0;
     solution g = {0};
-    while (st == CANOPY_SUCCESS && tau < 1.0) {
+    for (int n = 0; st == CANOPY_SUCCESS && tau < 1.0; n++) {
+        if (n == TAU_STEPS) {
+            st = set_error(S->errmsg, CANOPY_ENOCONV,
+                           "the homotopy from uniform pressure took more than %d steps (tau = %g)",
+                           TAU_STEPS, tau);
+            break;
+        }
         double t = fmin(1.0, tau + h);
         S->pr.tau = t, S->fmean = 1.0 + t * (f1 - 1.0);
         if (solution_copy(&g, &S->sol) != 0) {
@@ -464,7 +471,7 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
 /* Homotopies tried at loads below the target (each a quarter of the last):
    the pressure shape may have no equilibrium at the target or on the way,
    a limit load that the continuation in P then finds. */
-#define HOMOTOPY_TRIES 2
+#define HOMOTOPY_TRIES 3
 
 static int pressure_homotopy(canopy_solver *S, double P)
 {
@@ -487,7 +494,9 @@ static int pressure_homotopy(canopy_solver *S, double P)
         }
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
         S->limit_load = NAN;
-        Ph *= 0.25;
+        /* lower loads only where a fold may be the cause: not far below the
+           scene's unit (a small load is no nearer to uniform pressure) */
+        if ((Ph *= 0.25) < ANCHOR_FAR_BELOW) break;
     }
     S->have_solution = 0;
     return set_error(S->errmsg, st, "from uniform pressure: %s", first);
