@@ -389,6 +389,22 @@ int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, c
     return st;
 }
 
+/* Moves the interior node nearest to each corner of the undeformed meridian
+   onto it (nodes in increasing s, below top): a segment then never spans a
+   corner, where dr/ds jumps (the integrator stops there in any case). */
+static void snap_to_corners(const canopy_solver *S, solution *t, double top)
+{
+    const int n = t->nseg;
+    for (size_t c = 0; c < S->geo.ncorners; c++) {
+        double sc = S->geo.corner_s[c];
+        if (!(sc > 0.0 && sc < top) || n < 2) continue;
+        int k = 1;
+        for (int j = 2; j < n; j++)
+            if (fabs(t->s[j] - sc) < fabs(t->s[k] - sc)) k = j;
+        if (t->s[k - 1] < sc && sc < t->s[k + 1]) t->s[k] = sc;
+    }
+}
+
 int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
                    solution *dst, char *err)
 {
@@ -428,6 +444,7 @@ int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double
         double w = (target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300);
         t.s[k] = a.s[i] + fmin(fmax(w, 0.0), 1.0) * (a.s[i + 1] - a.s[i]);
     }
+    snap_to_corners(S, &t, top);
     if (solution_descending(&t)) reverse(t.s, (size_t)n + 1);
     st = shoot_resample(S, src, &t, err);
     if (st == CANOPY_SUCCESS) {

@@ -366,6 +366,36 @@ START_TEST(phibar_and_its_slope_should_be_continuous_at_the_skirt_corner)
 }
 END_TEST
 
+/* Stiff cloth, cold, with the default settings: flat, conical and
+   extended-skirt canopies at P = 1 for Eh = 1 ... 1e4 converge, and their
+   profiles pass the a-posteriori check. */
+START_TEST(stiff_flat_family_should_converge_cold_with_the_defaults)
+{
+    static const char *stiff[] = {"1", "10", "100", "1000", "10000"};
+    for (int shape = 0; shape < 3; shape++)
+        for (size_t j = 0; j < sizeof stiff / sizeof *stiff; j++) {
+            canopy_scene *sc = shape == 0   ? flat_scene()
+                               : shape == 1 ? cone_scene(30.0)
+                                            : skirt_scene();
+            set(sc, "solver.rtol", "1e-8");
+            set(sc, "material.Eh", stiff[j]);
+            canopy_solver *s = canopy_solver_alloc(sc);
+            ck_assert_ptr_nonnull(s);
+            canopy_result r;
+            ck_assert_msg(canopy_solve(s, 1.0, &r) == CANOPY_SUCCESS, "shape %d, Eh = %s: %s",
+                          shape, stiff[j], canopy_solver_errmsg(s));
+            double defect;
+            ck_assert_int_eq(canopy_verify(s, &defect), CANOPY_SUCCESS);
+            ck_assert_msg(defect <= canopy_verify_bound(s), "shape %d, Eh = %s: defect %g", shape,
+                          stiff[j], defect);
+            /* the skirt is wrinkled: lambda_theta0 < 1 */
+            ck_assert(r.lambda_theta0 < 1.0);
+            canopy_solver_free(s);
+            canopy_scene_free(sc);
+        }
+}
+END_TEST
+
 START_TEST(meridian_without_a_vent_should_be_unsupported_naming_the_reason)
 {
     canopy_scene *sc = meridian_scene("1 0\n0.5 0.5\n0 0.6\n");
@@ -413,6 +443,7 @@ static Suite *shapes_suite(void)
     tcase_add_test(tc, flat_disk_should_agree_with_two_and_ten_row_meridians);
     tcase_add_test(tc, shallow_cone_should_tend_to_the_flat_disk_as_angle_squared);
     tcase_add_test(tc, phibar_and_its_slope_should_be_continuous_at_the_skirt_corner);
+    tcase_add_test(tc, stiff_flat_family_should_converge_cold_with_the_defaults);
     tcase_add_test(tc, meridian_without_a_vent_should_be_unsupported_naming_the_reason);
     tcase_add_test(tc, march_should_refuse_the_knot_shapes_as_unsupported);
     suite_add_tcase(s, tc);
