@@ -309,7 +309,8 @@ typedef struct {
    receives the largest relative mismatch of any interval and component, or
    of the end conditions (see canopy_verify_info); a sound solution has
    defect of order rtol, and canopy solve --verify rejects defect > canopy_verify_bound.
-   canopy_solve does not call it. Returns CANOPY_SUCCESS (a breakdown of the
+   canopy_solve calls it after every cold start of a canopy with a hole and
+   rejects a root above the bound (CANOPY_ENOCONV). Returns CANOPY_SUCCESS (a breakdown of the
    re-integration makes the defect infinite), CANOPY_EINVAL without a
    solution (canopy_solver_errmsg says why), CANOPY_ENOMEM or
    CANOPY_ESUNDIALS. Does not change the held solution. */
