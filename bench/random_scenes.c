@@ -122,19 +122,19 @@ static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
     r->status = st;
     if (st == CANOPY_ELIMIT) {
         /* the same scene just below the limit load must solve */
-        double Pl = LIMIT_CHECK * canopy_solver_limit_load(s);
+        double limit = canopy_solver_limit_load(s), Pl = LIMIT_CHECK * limit;
         canopy_solver_reset(s);
         canopy_verify_info info;
         int ls = canopy_solve(s, Pl, &res);
         if (ls == CANOPY_SUCCESS) ls = canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info);
         if (ls == CANOPY_SUCCESS && info.defect <= canopy_verify_bound(s)) {
             r->outcome = LIMIT;
-            snprintf(r->msg, sizeof r->msg, "limit load %.10g (%.2f of it converges)",
-                     canopy_solver_limit_load(s) > 0 ? Pl / LIMIT_CHECK : Pl, LIMIT_CHECK);
+            snprintf(r->msg, sizeof r->msg, "limit load %.10g (%.2f of it converges)", limit,
+                     LIMIT_CHECK);
         } else {
             r->outcome = FAILED;
-            snprintf(r->msg, sizeof r->msg, "limit load %.10g, but %.2f of it fails: %s",
-                     Pl / LIMIT_CHECK, LIMIT_CHECK,
+            snprintf(r->msg, sizeof r->msg, "limit load %.10g, but %.2f of it fails: %s", limit,
+                     LIMIT_CHECK,
                      ls == CANOPY_SUCCESS ? "defect too large" : canopy_solver_errmsg(s));
         }
     } else if (st != CANOPY_SUCCESS) {
