@@ -17,13 +17,16 @@
  * fold, located by secant steps on dP/dlambda_theta0 = 0.
  *
  * Cold start, scale-free and without a fixed anchor: the ring residual
- * lambda_theta(E) - 1 on the curve of zero reaction is bracketed in
+ * lambda_theta(E) - 1 on the curve of zero reaction is scanned in
  * lambda_theta0 by small steps outwards from 1 (wide steps jump over the
- * narrow windows in which it changes sign), then Newton. Where single
- * shooting cannot resolve the ring condition at the target (its sensitivity
- * times the rounding error exceeds the stall tolerance), the anchor is the
- * nearest load, in factors of 4 above (then below) the target, at which it
- * can; the continuation goes from there.
+ * narrow windows in which it changes sign) for a sign change between two
+ * genuine trajectories, then Newton. Where single shooting cannot resolve
+ * the ring condition at the target (its sensitivity times the rounding
+ * error exceeds the stall tolerance), an anchor load where it can is sought
+ * just above the target, then among loads of the order of the scene's own
+ * unit E L, then just below; the continuation goes from there. A pressure
+ * table that defeats all of this is reached by a homotopy from uniform
+ * pressure, where the curve of zero reaction is exact.
  */
 #include "continuation.h"
 #include "bc.h"
@@ -41,11 +44,10 @@
 #define BRACKET_STEP_MAX 0.02
 #define BRACKET_LT_MIN 0.2
 #define BRACKET_RESIDUAL 1e-2
-/* Anchor search: first loads near the target (P 2^(+-k), k = 1, 2,
-   alternately above and below: whether single shooting resolves the ring
-   condition varies from load to load near its limit), then loads of the
-   order of the scene's own unit E L (strains of order 0.1 to 1, where single
-   shooting is best conditioned), nearest to the target first. */
+/* Anchor search: loads just above the target (whether single shooting
+   resolves the ring condition varies from load to load near its limit),
+   then loads of the order of the scene's own unit E L (strains of order 0.1
+   to 1, where single shooting is best conditioned), then just below. */
 static const double ANCHOR_NEAR[] = {2.0, 4.0, 0.5, 0.25};
 /* Below this load (in units of E L) the near anchors above are skipped. */
 #define ANCHOR_FAR_BELOW (1.0 / 64)
