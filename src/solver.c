@@ -458,7 +458,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (st == CANOPY_SUCCESS) st = settle(S, res);
     if (st == CANOPY_SUCCESS && cold && !S->apex) st = check_cold(S);
     /* a warm start that fails may still succeed cold */
-    if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && S->have_solution && st != CANOPY_ENOMEM) {
+    if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && !cold && st != CANOPY_ENOMEM) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
         drop_solution(S);
