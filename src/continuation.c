@@ -562,17 +562,17 @@ int continuation_cold(canopy_solver *S, double P)
 
 /* A root with lambda_theta0 held at lt (from the guess in sol): P, and
    dP/dlambda_theta0 in *dPdl. */
-static int solve_fixed(canopy_solver *S, solution *sol, double lt, double *dPdl)
+static int solve_fixed(canopy_solver *S, solution *sol, int j, double lt, double *dPdl)
 {
     int N = solution_unknowns(sol->nseg), iters;
     double *t = malloc((size_t)N * sizeof *t);
     if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    sol->u[0] = lt;
-    int st = shoot_solve(S, S->sh, sol, 0, step_iterations(S), t, &iters, S->errmsg);
+    sol->u[j] = lt;
+    int st = shoot_solve(S, S->sh, sol, j, step_iterations(S), t, &iters, S->errmsg);
     S->newton_iterations += iters;
-    *dPdl = t[0];
+    *dPdl = t[j];
     if (st == CANOPY_SUCCESS && !isfinite(*dPdl))
-        st = set_error(S->errmsg, CANOPY_ENOCONV, "no tangent at lambda_theta0 = %g", lt);
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "no tangent at u[%d] = %g", j, lt);
     free(t);
     return st;
 }
@@ -581,26 +581,35 @@ static int solve_fixed(canopy_solver *S, solution *sol, double lt, double *dPdl)
    lambda_theta0 in the direction in which the load grows. Returns success
    with the held solution at P if the curve gets there, CANOPY_ELIMIT with
    S->limit_load at a fold. */
+/* The unknown held in place of P (see shooting.c): lambda_theta0 from the
+   skirt, the radius at the last interior node from the apex; -1: none. */
+static int fold_unknown(const solution *sol)
+{
+    if (sol->start == BC_SKIRT) return 0;
+    return sol->start == BC_APEX && sol->nseg >= 2 ? solution_block(sol->nseg - 1) : -1;
+}
+
 static int pass_or_locate_fold(canopy_solver *S, double P)
 {
-    if (S->sol.start != BC_SKIRT || !S->hist->have_tangent) return CANOPY_ENOCONV;
-    double dl_dP = S->hist->tangent[0];
+    const int j = fold_unknown(&S->sol);
+    if (j < 0 || !S->hist->have_tangent) return CANOPY_ENOCONV;
+    double dl_dP = S->hist->tangent[j];
     if (!isfinite(dl_dP) || dl_dP == 0.0) return CANOPY_ENOCONV;
     solution a = {0}, b = {0};
     if (solution_copy(&a, &S->sol) != 0 || solution_copy(&b, &S->sol) != 0) {
         solution_free(&a);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
-    double dir = dl_dP > 0.0 ? 1.0 : -1.0, la = a.u[0], ga = 1.0 / dl_dP, step = FOLD_STEP * la;
+    double dir = dl_dP > 0.0 ? 1.0 : -1.0, la = a.u[j], ga = 1.0 / dl_dP, step = FOLD_STEP * la;
     int st = CANOPY_ENOCONV;
     for (int n = 0; n < FOLD_STEPS; n++) {
         double lb = la + dir * step, gb;
         /* a secant guess along the curve */
-        for (int i = 1; i < solution_unknowns(a.nseg); i++)
+        for (int i = 0; i < solution_unknowns(a.nseg); i++)
             b.u[i] = a.u[i];
         b.P = a.P + ga * (lb - la);
         if (!(b.P > 0.0)) b.P = a.P;
-        st = solve_fixed(S, &b, lb, &gb);
+        st = solve_fixed(S, &b, j, lb, &gb);
         if (st != CANOPY_SUCCESS) {
             step *= 0.5;
             if (step < 1e-9 * la) break;
@@ -611,7 +620,7 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             solution g = {0};
             if (solution_copy(&g, &b) == 0) {
                 g.P = P;
-                g.u[0] = lb + (la - lb) * (b.P - P) / (b.P - a.P);
+                g.u[j] = lb + (la - lb) * (b.P - P) / (b.P - a.P);
                 int r = solve_and_hold(S, &g, S->set.max_iterations);
                 st = r < 0 ? r : CANOPY_SUCCESS;
             }
@@ -626,7 +635,7 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             for (int it = 0; st == CANOPY_SUCCESS && it < 60; it++) {
                 double lm = l1 - g1 * (l1 - l0) / (g1 - g0), gm;
                 if (!(lm > fmin(l0, l1) && lm < fmax(l0, l1))) lm = 0.5 * (l0 + l1);
-                st = solve_fixed(S, &m, lm, &gm);
+                st = solve_fixed(S, &m, j, lm, &gm);
                 if (st != CANOPY_SUCCESS) break;
                 Pbest = fmax(Pbest, m.P);
                 if (gm * g1 < 0.0)
@@ -639,7 +648,7 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             solution_free(&m);
             if (st == CANOPY_SUCCESS) {
                 S->limit_load = Pbest;
-                S->limit_lt = l1;
+                S->limit_lt = j == 0 ? l1 : NAN; /* lambda_theta0 there */
                 st = CANOPY_ELIMIT;
             }
             break;

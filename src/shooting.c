@@ -14,9 +14,11 @@
  * conditions of bc.c.
  *
  * Near a limit load the curve u(P) turns back and the Jacobian becomes
- * singular; with fix = 0 the hoop stretch lambda_theta0 is held instead and
- * P takes its column (only the skirt state depends on P, so the column
- * stays inside the band).
+ * singular; with fix = j the unknown u[j] is held instead and P takes its
+ * column: j = 0 (lambda_theta0) from the skirt, where only the skirt state
+ * depends on P, and from the apex the radius at the last interior node,
+ * whose column reaches the cord conditions, the only residuals that depend
+ * on P there; so the column stays inside the band.
  */
 #include "shooting.h"
 #include "bc.h"
@@ -73,8 +75,8 @@ struct shooter {
     /* the system being solved */
     canopy_solver *S;
     const solution *sol;
-    int fix;
-    double u0;   /* the fixed value of u[0] */
+    int fix;     /* the unknown held (its slot carries P), or -1 */
+    double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
 };
 
@@ -129,9 +131,9 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     canopy_solver *S = sh->S;
     const solution *sol = sh->sol;
     const int n = sol->nseg, N = sh->N;
-    double *u = sh->u, P = sh->fix ? v[0] : sol->P;
+    double *u = sh->u, P = sh->fix >= 0 ? v[sh->fix] : sol->P;
     memcpy(u, v, (size_t)N * sizeof *u);
-    if (sh->fix) u[0] = sh->u0;
+    if (sh->fix >= 0) u[sh->fix] = sh->u0;
     if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
     if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
     double y0[NY], y[NYS], d0[2][3], dP0[3], p;
@@ -201,15 +203,17 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         sh->dfdP[r] = J[2 * nc] + dfe[0];
         sh->dfdP[r + 1] = J[2 * nc + 1] + dfe[1];
     }
-    if (jac) {
-        /* column 0 as d f / d u0; with fix, replaced by d f / d P (rows of
-           segment 0 only, see the head of this file) */
-        int rows = N < 4 ? N : 4;
+    if (jac && sh->fix >= 0) {
+        /* the held unknown's column, d f / d u_fix, replaced by d f / d P:
+           both lie inside the band (see the head of this file) */
+        const int j = sh->fix, lo = sh->mu < 0 || j < sh->mu ? 0 : j - sh->mu;
+        const int hi = sh->mu < 0 || j + sh->mu >= N ? N - 1 : j + sh->mu;
         for (int i = 0; i < N; i++)
-            sh->col0[i] = i < rows ? *jac_at(sh, jac, i, 0) : 0.0;
-        if (sh->fix)
-            for (int i = 0; i < rows; i++)
-                *jac_at(sh, jac, i, 0) = sh->dfdP[i];
+            sh->col0[i] = 0.0;
+        for (int i = lo; i <= hi; i++) {
+            sh->col0[i] = *jac_at(sh, jac, i, j);
+            *jac_at(sh, jac, i, j) = sh->dfdP[i];
+        }
     }
     return CANOPY_SUCCESS;
 }
@@ -221,18 +225,18 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     int st = shooter_size(sh, N, err);
     *iters = 0;
     if (st != CANOPY_SUCCESS) return st;
-    sh->S = S, sh->sol = sol, sh->fix = fix >= 0, sh->u0 = sol->u[0];
+    sh->S = S, sh->sol = sol, sh->fix = fix, sh->u0 = fix >= 0 ? sol->u[fix] : 0.0;
     const double P = sol->P, ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     double *v = malloc((size_t)N * sizeof *v), fnorm;
     if (!v) return set_error(err, CANOPY_ENOMEM, "out of memory");
     memcpy(v, sol->u, (size_t)N * sizeof *v);
-    if (sh->fix) v[0] = P;
-    sh->us[0] = sh->fix ? P : sol->start == BC_RING ? Fs : 1.0;
+    sh->us[0] = sol->start == BC_RING ? Fs : 1.0;
     sh->us[1] = ps;
     for (int k = 1; k < n; k++) {
         double *b = sh->us + solution_block(k), *c = sh->fs + 4 * (k - 1);
         b[0] = c[0] = S->r0, b[1] = c[1] = 1.0, b[2] = c[2] = Fs, b[3] = c[3] = ps;
     }
+    if (fix >= 0) v[fix] = P, sh->us[fix] = P;
     sh->fs[N - 2] = sh->fs[N - 1] = 1.0;
     S->shot_err[0] = 0;
     st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
@@ -248,7 +252,7 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     /* the tangent: J t = -d f / d P (or, with fix, -d f / d u0) at the root */
     if (tangent) {
         if (newton_jacobian_at(sh->nw, v) == 0) {
-            const double *b = sh->fix ? sh->col0 : sh->dfdP;
+            const double *b = sh->fix >= 0 ? sh->col0 : sh->dfdP;
             for (int i = 0; i < N; i++)
                 sh->rhs[i] = -b[i];
             if (newton_tangent(sh->nw, v, sh->rhs, tangent) != 0)
@@ -263,9 +267,9 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
        unknowns of one segment: the conditioning of single shooting */
     const double *J = n == 1 ? newton_last_jacobian(sh->nw, v) : NULL;
     sh->sens = J ? fmax(fabs(J[0]) * fabs(v[0]), fabs(J[2]) * ps) : 0.0;
-    if (sh->fix) {
-        sol->P = v[0];
-        v[0] = sh->u0;
+    if (fix >= 0) {
+        sol->P = v[fix];
+        v[fix] = sh->u0;
     }
     memcpy(sol->u, v, (size_t)N * sizeof *v);
     free(v);

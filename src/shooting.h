@@ -20,10 +20,10 @@ void shooter_free(shooter *sh);
 
 /* Newton on the shooting equations of the layout of sol at load P from the
    unknowns in sol (overwritten with the root). With fix >= 0 the unknown
-   u[0] is held at the value in sol and P becomes the unknown instead
-   (natural parameter lambda_theta0, for passing limit loads); *P is then
-   updated. On success the tangent du/dP (or d(P, u1...)/du0 with fix) is in
-   tangent (may be NULL). */
+   u[fix] is held at the value in sol and P becomes the unknown in its slot
+   (a natural parameter for passing limit loads; shooting.c says which fix
+   keeps the band); sol->P is then updated. On success the tangent du/dP (or,
+   with fix, d(u with P in slot fix)/du_fix) is in tangent (may be NULL). */
 int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
                 double *tangent, int *iters, char *err);
 /* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one

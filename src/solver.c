@@ -33,6 +33,8 @@
 /* Cold start of a canopy without a hole: the same canopy with a small hole
    (the top moved down by HOLE_FRACTION of the semi-axis c). */
 #define HOLE_FRACTION 0.005
+/* Anchors of a failed apex start above the load: P 4^k, k <= this. */
+#define APEX_ANCHORS_UP 8
 
 /* ---- scaling ------------------------------------------------------------------- */
 
@@ -307,6 +309,12 @@ static int apex_cold(canopy_solver *S, double P)
         goto done;
     }
     st = canopy_solve(H, P, &hr);
+    if (st == CANOPY_ELIMIT) {
+        /* apex_start starts below it (H's units are this solver's scaled ones) */
+        S->limit_load = canopy_solver_limit_load(H);
+        st = set_error(S->errmsg, st, "apex start: %s", canopy_solver_errmsg(H));
+        goto done;
+    }
     if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
     if (st != CANOPY_SUCCESS || !hp) {
         st = set_error(S->errmsg, st != CANOPY_SUCCESS ? st : CANOPY_ENOMEM,
@@ -339,12 +347,19 @@ static int apex_start(canopy_solver *S, double P)
     if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
-    for (int k = 1; k <= 8; k++) {
-        if (apex_cold(S, P * pow(4.0, k)) != CANOPY_SUCCESS) continue;
+    /* below the load first (beyond a limit load of the small-hole canopy:
+       below that; P may also lie beyond this canopy's own, which the
+       continuation up from there finds), then above (small loads) */
+    double below = st == CANOPY_ELIMIT ? 0.9 * S->limit_load : 0.5 * P;
+    for (int k = 0; k <= APEX_ANCHORS_UP; k++) {
+        double Pa = k == 0 ? below : P * pow(4.0, k);
+        S->limit_load = NAN;
+        if (apex_cold(S, Pa) != CANOPY_SUCCESS) continue;
         st = continuation_reach(S, P);
-        if (st == CANOPY_SUCCESS) return st;
-        break;
+        if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
+        if (k > 0) break;
     }
+    S->limit_load = NAN;
     drop_solution(S);
     return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
 }
@@ -470,7 +485,10 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
-        if (st == CANOPY_ELIMIT) {
+        if (st == CANOPY_ELIMIT && isnan(S->limit_lt)) {
+            set_error(S->errmsg, st, "P = %g exceeds the limit load %.10g of this canopy", P,
+                      canopy_solver_limit_load(S));
+        } else if (st == CANOPY_ELIMIT) {
             double beta = asin(fmin(S->r0 * S->limit_lt / S->L, 1.0)) * 180.0 / M_PI;
             set_error(S->errmsg, st,
                       "P = %g exceeds the limit load %.10g of this canopy (there lambda_theta0 = "
