@@ -347,19 +347,17 @@ static int apex_start(canopy_solver *S, double P)
     if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
-    /* beyond a limit load of the small-hole canopy: below it first (P may
-       lie beyond this canopy's own, which the continuation up from there
-       finds); else above (small loads), and at last below the load */
-    int beyond = st == CANOPY_ELIMIT;
-    double below = beyond ? 0.9 * S->limit_load : 0.5 * P;
-    for (int k = beyond ? 0 : 1; k <= APEX_ANCHORS_UP + 1; k++) {
-        if (k == APEX_ANCHORS_UP + 1 && beyond) break;
-        double Pa = k == 0 || k == APEX_ANCHORS_UP + 1 ? below : P * pow(4.0, k);
+    /* below the load first (beyond a limit load of the small-hole canopy:
+       below that; P may also lie beyond this canopy's own, which the
+       continuation up from there finds), then above (small loads) */
+    double below = st == CANOPY_ELIMIT ? 0.9 * S->limit_load : 0.5 * P;
+    for (int k = 0; k <= APEX_ANCHORS_UP; k++) {
+        double Pa = k == 0 ? below : P * pow(4.0, k);
         S->limit_load = NAN;
         if (apex_cold(S, Pa) != CANOPY_SUCCESS) continue;
         st = continuation_reach(S, P);
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
-        if (k > 0 && k <= APEX_ANCHORS_UP) k = APEX_ANCHORS_UP; /* on to the last try */
+        if (k > 0) break;
     }
     S->limit_load = NAN;
     drop_solution(S);
@@ -415,9 +413,8 @@ static int settle(canopy_solver *S, canopy_result *res)
    a root of the shooting equations whose meridian does not satisfy the ODE
    between the nodes to the tolerance (boundary layers, spurious branches):
    its profile is checked a posteriori (canopy_verify, a few ms) and
-   rejected above canopy_verify_bound; without a hole only its end
-   conditions, since the apex cap is not a solution of the ODE (its error is
-   of order apex_eps_phi^2). */
+   rejected above canopy_verify_bound. Not without a hole: the apex cap is
+   not a solution of the ODE (its error is of order apex_eps_phi^2). */
 static int check_cold(canopy_solver *S)
 {
     canopy_verify_info info;
@@ -425,14 +422,12 @@ static int check_cold(canopy_solver *S)
     if (st != CANOPY_SUCCESS) return st;
     double bound = canopy_verify_bound(S);
     /* a re-integration that breaks down (an infinite defect: very stiff
-       cloth) proves nothing either way; without a hole only the end
-       conditions count (the cap is no solution of the ODE) */
-    double defect = S->apex ? info.end_defect : info.defect;
-    if (defect <= bound || info.failed > 0) return CANOPY_SUCCESS;
+       cloth) proves nothing either way */
+    if (info.defect <= bound || info.failed > 0) return CANOPY_SUCCESS;
     return set_error(S->errmsg, CANOPY_ENOCONV,
                      "the cold start ended on a root whose meridian fails the a-posteriori check "
                      "(defect %.3g > 100 rtol = %.3g at s = %.6g)",
-                     defect, bound, info.s);
+                     info.defect, bound, info.s);
 }
 
 static double cpu_now(void)
@@ -476,7 +471,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     else
         st = continuation_reach(S, Ps);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
-    if (st == CANOPY_SUCCESS && cold) st = check_cold(S);
+    if (st == CANOPY_SUCCESS && cold && !S->apex) st = check_cold(S);
     /* a warm start that fails may still succeed cold */
     if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && !cold && st != CANOPY_ENOMEM) {
         char msg[ERRMSG_LEN];
@@ -484,7 +479,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         drop_solution(S);
         st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
-        if (st == CANOPY_SUCCESS) st = check_cold(S);
+        if (st == CANOPY_SUCCESS && !S->apex) st = check_cold(S);
         if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
     }
     if (st != CANOPY_SUCCESS) {
