@@ -268,23 +268,17 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
    (formulation.md section 3): one that collapses (reaches the axis, or ends
    with lambda_theta < 1 where it breaks down) counts as -1, one that flares
    out (lambda_theta > 1 there) as +1, which keeps the residual increasing in
-   lt0 (the monotonicity of Section 3.2). *broken: 0 a genuine trajectory,
-   BROKE_AXIS one that reached the axis (as lt0 grows the crossing moves to
-   E and the residual to -1 continuously), BROKE_OTHER any other breakdown. */
-enum { BROKE_AXIS = 1, BROKE_OTHER = 2 };
-
+   lt0 (the monotonicity of Section 3.2). */
 static double ring_residual(canopy_solver *S, double P, double p0, double lt0, int *broken)
 {
     double y0[NY], yE[NY], sf, r;
-    *broken = BROKE_OTHER;
+    *broken = 1;
     if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
     int st = meridian_segment(S->mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0, S->geo.S, y0,
                               yE, 0, NULL, 0, NULL, NULL, S->shot_err);
-    *broken = 0;
+    *broken = st != CANOPY_SUCCESS;
     if (st == CANOPY_SUCCESS) return yE[Y_RB] / S->geo.rE - 1.0;
-    int why = meridian_failure(S->mer, &sf, yE);
-    *broken = why == FAIL_AXIS ? BROKE_AXIS : BROKE_OTHER;
-    if (why != FAIL_OTHER) return -1.0;
+    if (meridian_failure(S->mer, &sf, yE) != FAIL_OTHER) return -1.0;
     geometry_eval(&S->geo, geometry_t_at(&S->geo, sf), NULL, &r, NULL, NULL, NULL, NULL);
     return yE[Y_RB] > r ? 1.0 : -1.0;
 }
@@ -307,12 +301,11 @@ typedef struct {
 } sample;
 
 /* Whether a and b (a.x < b.x) bracket a root; 2 if both are genuine
-   trajectories or axis crossings (a continuous residual), 1 if one broke
-   down otherwise (the sign change may be a jump). */
+   trajectories, 1 if one broke down (the sign change may be a jump). */
 static int brackets(const sample *a, const sample *b)
 {
     if (!((a->f < 0.0 && b->f > 0.0) || (a->f > 0.0 && b->f < 0.0))) return 0;
-    return a->broken == BROKE_OTHER || b->broken == BROKE_OTHER ? 1 : 2;
+    return a->broken || b->broken ? 1 : 2;
 }
 
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)

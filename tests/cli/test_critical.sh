@@ -88,15 +88,14 @@ else
     fail critical_with_failing_solves_should_exit_3_with_status_and_message "rc=$rc out=$out err=$err"
 fi
 
-# Single shooting alone, in at most three continuation steps, cannot reach
-# P = 0.01 (formulation.md section 3: it cannot resolve the ring condition
-# there), while P = 1.505 and 3 converge: the sweep must keep their rows,
-# name the failed load on stderr and in the table, and exit 3.
-run sweep "$scene" --loads 0.01:3:3 --set solver.method=single --set solver.max_cont_steps=3 --quiet
+# With at most one zone interface per shot every wrinkled load fails (event
+# chattering; one segment per shot), the taut ones (P above 1.85) converge: the sweep must keep
+# their rows, name the failed load on stderr and in the table, and exit 3.
+run sweep "$scene" --loads 1:3:3 --set solver.max_events=1 --set solver.method=single --quiet
 data=$(printf '%s\n' "$out" | grep -v '^#' | awk '{print $1}' | tr '\n' ' ')
-if [ "$rc" -eq 3 ] && [ "$data" = "1.5050000000000001 3 " ] &&
-    [ "${out#*"# failed P=0.01 "}" != "$out" ] && [ "${err#*"load P=0.01 failed"}" != "$err" ] &&
-    [ "${err#*"cannot resolve"}" != "$err" ]; then
+if [ "$rc" -eq 3 ] && [ "$data" = "2 3 " ] &&
+    [ "${out#*"# failed P=1 "}" != "$out" ] && [ "${err#*"load P=1 failed"}" != "$err" ] &&
+    [ "${err#*"chattering"}" != "$err" ]; then
     pass sweep_should_keep_converged_rows_and_exit_3_when_some_loads_fail
 else
     fail sweep_should_keep_converged_rows_and_exit_3_when_some_loads_fail "rc=$rc data=$data err=$err"
