@@ -283,7 +283,7 @@ double shoot_sensitivity(const shooter *sh)
 
 /* ---- layouts --------------------------------------------------------------------- */
 
-static double kappa(const canopy_solver *S, double F)
+double shoot_kappa(const canopy_solver *S, double F)
 {
     return sqrt(1.0 / (fmax(F, 1e-300) * S->r0)); /* E = 1 in scaled units */
 }
@@ -301,7 +301,7 @@ double shoot_growth(const canopy_solver *S, const solution *sol, double *worst)
         } else {
             F = sol->u[solution_block(k) + 2];
         }
-        double kk = kappa(S, F);
+        double kk = shoot_kappa(S, F);
         if (k > 0) {
             double g = 0.5 * (kprev + kk) * fabs(sol->s[k] - sol->s[k - 1]);
             total += g;
@@ -430,8 +430,8 @@ int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double
     if (a.n > 1 && a.s[0] > a.s[a.n - 1]) reverse(a.s, a.n), reverse(a.F, a.n);
     cum[0] = 0.0;
     for (size_t i = 1; i < a.n; i++)
-        cum[i] =
-            cum[i - 1] + 0.5 * (kappa(S, a.F[i - 1]) + kappa(S, a.F[i])) * (a.s[i] - a.s[i - 1]);
+        cum[i] = cum[i - 1] + 0.5 * (shoot_kappa(S, a.F[i - 1]) + shoot_kappa(S, a.F[i])) *
+                                  (a.s[i] - a.s[i - 1]);
     double total = cum[a.n - 1];
     int n = nseg > 0 ? nseg : shoot_segments_for(S, total, budget);
     if (solution_alloc(&t, src->start, n) != 0) {

@@ -32,6 +32,8 @@ double shoot_sensitivity(const shooter *sh);
 /* The growth int kappa ds of the layout from its node values (no
    integration): the total and the largest over one segment. */
 double shoot_growth(const canopy_solver *S, const solution *sol, double *worst);
+/* The growth rate (E / (F r0))^(1/2) of the linearised equations at F. */
+double shoot_kappa(const canopy_solver *S, double F);
 /* The number of segments the settings ask for at total growth g. */
 int shoot_segments_for(const canopy_solver *S, double g, double budget);
 /* A new layout of nseg segments (nseg <= 0: automatic from the growth, with

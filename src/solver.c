@@ -260,7 +260,7 @@ static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, dou
     for (size_t i = 0; i < M; i++) {
         sg[i] = sQ * (double)i / (M - 1);
         apex_guess(S, hp, la, p, sg[i], y);
-        double k = sqrt(1.0 / (fmax(y[Y_F], 1e-300) * S->r0));
+        double k = shoot_kappa(S, y[Y_F]);
         cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
         kprev = k;
     }
