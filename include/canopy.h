@@ -164,7 +164,7 @@ typedef struct {
     long ode_steps;                        /* CVODE steps */
     long shots;                            /* meridian integrations */
     double residual_norm;                  /* final max-norm of the shooting residuals */
-    double cpu_seconds;                    /* CPU time of this solve */
+    double cpu_seconds;                    /* CPU time of this solve (the calling thread's) */
     double max_rbar;   /* the largest deformed radius (the inflated radius; max_rbar / r(C)
                           is the inflated-to-constructed ratio) */
     double s_max_rbar; /* where it is attained */
@@ -191,6 +191,11 @@ int canopy_solve(canopy_solver *solver, double P, canopy_result *res);
    load of the branch of equilibria, located to 1e-6 relative or better);
    else NAN. */
 double canopy_solver_limit_load(const canopy_solver *solver);
+
+/* CPU seconds that canopy_solver_alloc took (the models' tables: the
+   arclength of a parametric meridian, the pressure table, the integrator);
+   not part of any solve's cpu_seconds. */
+double canopy_solver_setup_seconds(const canopy_solver *solver);
 
 /* Forgets the previous solution, so that the next solve starts cold. */
 void canopy_solver_reset(canopy_solver *solver);

@@ -18,6 +18,10 @@
 #define PRINTF_LIKE(a, b)
 #endif
 
+/* CPU time of the calling thread in seconds (a solve's own time, also when
+   other threads solve at once). */
+double cpu_seconds_now(void);
+
 /* Writes a printf-style message into buf (of ERRMSG_LEN) and returns status. */
 int set_error(char *buf, int status, const char *fmt, ...) PRINTF_LIKE(3, 4);
 

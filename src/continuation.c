@@ -36,6 +36,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
 
 /* Cold bracket: first and largest step in lambda_theta0, smallest
    lambda_theta0, and the ring residual at which the bracket hands over to
@@ -44,6 +45,9 @@
 #define BRACKET_STEP_MAX 0.02
 #define BRACKET_LT_MIN 0.2
 #define BRACKET_RESIDUAL 1e-2
+/* Width (relative) below which a sign change next to a broken trajectory
+   counts as a jump of the ring residual. */
+#define RESOLVE_WIDTH 1e-4
 /* Anchor search: loads just above the target (whether single shooting
    resolves the ring condition varies from load to load near its limit),
    then loads of the order of the scene's own unit E L (strains of order 0.1
@@ -65,6 +69,9 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
 #define SENS_SINGLE 2e4
 /* Newton iterations of a cold start (it converges in 2-7 where it does). */
 #define COLD_ITERATIONS 15
+/* Margin of a cold start by single shooting on the rounding bound of the
+   ring residual (see cold_at). */
+#define COLD_MARGIN 100.0
 /* Limit loads: steps in lambda_theta0 (relative) and their count. */
 #define FOLD_STEP 1e-3
 #define FOLD_STEPS 200
@@ -308,6 +315,32 @@ static int brackets(const sample *a, const sample *b)
     return a->broken || b->broken ? 1 : 2;
 }
 
+/* A sign change a, b with a broken end is either a jump of the residual
+   (where the trajectories stop breaking down) or contains a sign change
+   between genuine ones: bisection until both ends are genuine (2), or the
+   bracket is RESOLVE_WIDTH narrow with an end still broken (1: a jump). */
+static int resolve(canopy_solver *S, double P, double p0, sample *a, sample *b)
+{
+    while (b->x - a->x > RESOLVE_WIDTH * b->x) {
+        sample m = {0.5 * (a->x + b->x), 0.0, 0};
+        m.f = ring_residual(S, P, p0, m.x, &m.broken);
+        if (brackets(a, &m))
+            *b = m;
+        else
+            *a = m;
+        if (!a->broken && !b->broken) return 2;
+    }
+    return 1;
+}
+
+/* The residual of a genuine trajectory as log(rbar_E / r_E), nearer linear
+   in lambda_theta0 near the root (the trajectories grow exponentially at
+   small loads); a broken one's sign. */
+static double linear(const sample *a)
+{
+    return a->broken ? a->f : log1p(a->f);
+}
+
 static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
@@ -341,8 +374,10 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
             n.f = ring_residual(S, P, p0, n.x, &n.broken);
             const sample *lo = go_up ? last : &n, *hi = go_up ? &n : last;
             int kind = brackets(lo, hi);
+            sample a = *lo, b = *hi;
+            if (kind == 1) kind = resolve(S, P, p0, &a, &b);
             if (kind == 2) {
-                best[0] = *lo, best[1] = *hi, found = 1;
+                best[0] = a, best[1] = b, found = 1;
             } else if (kind == 1 && !have_fallback) {
                 fallback[0] = *lo, fallback[1] = *hi, have_fallback = 1;
             }
@@ -357,27 +392,34 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
     const sample *b = found ? best : fallback;
     /* orient so that f(lo) < 0 < f(hi) */
     int flip = b[0].f > 0.0;
-    double lo = b[0].x, hi = b[1].x, flo = flip ? -b[0].f : b[0].f, fhi = flip ? -b[1].f : b[1].f;
+    double lo = b[0].x, hi = b[1].x, flo = linear(&b[0]), fhi = linear(&b[1]);
+    if (flip) flo = -flo, fhi = -fhi;
     int blo = b[0].broken, bhi = b[1].broken, bx;
-    /* Illinois steps while both ends are genuine trajectories, else bisection */
+    /* Illinois steps while both ends are genuine trajectories, else
+       bisection; bisection too after two steps on the same side (near a
+       separatrix the residual has a knee that Illinois creeps along) */
     double mid = lo, wlo = 1.0, whi = 1.0;
-    int side = 0;
+    int side = 0, repeats = 0;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
-        mid = !blo && !bhi ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
-                           : 0.5 * (lo + hi);
+        mid = !blo && !bhi && repeats < 2
+                  ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
+                  : 0.5 * (lo + hi);
         if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
-        double fm = ring_residual(S, P, p0, mid, &bx);
-        if (flip) fm = -fm;
+        sample m = {mid, 0.0, 0};
+        m.f = ring_residual(S, P, p0, mid, &m.broken);
+        double fm = flip ? -linear(&m) : linear(&m);
+        bx = m.broken;
         if (!bx && fabs(fm) < BRACKET_RESIDUAL) break;
-        if (fm < 0.0) {
+        int now = fm < 0.0 ? -1 : 1;
+        repeats = now == side && repeats < 2 ? repeats + 1 : 0;
+        if (now < 0) {
             lo = mid, flo = fm, blo = bx, wlo = 1.0;
             if (side < 0) whi *= 0.5;
-            side = -1;
         } else {
             hi = mid, fhi = fm, bhi = bx, whi = 1.0;
             if (side > 0) wlo *= 0.5;
-            side = 1;
         }
+        side = now;
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
@@ -391,8 +433,10 @@ static int cold_at(canopy_solver *S, double P)
     int st = continuation_bracket(S, P, 0.0, &lt0, &slope);
     if (st != CANOPY_SUCCESS) return st;
     /* neighbouring doubles of lambda_theta0 change the ring residual by
-       slope * DBL_EPSILON: above the stall tolerance Newton cannot converge */
-    if (fabs(slope) * DBL_EPSILON > S->set.stall_ftol)
+       slope * DBL_EPSILON: near the stall tolerance Newton cannot converge
+       (and within COLD_MARGIN of it mostly fails, on long trajectories that
+       wander before they break down) */
+    if (fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->set.stall_ftol)
         return set_error(S->errmsg, CANOPY_ENOCONV,
                          "single shooting cannot resolve the ring condition (d residual / d log "
                          "lambda_theta0 = %.2g)",
@@ -423,7 +467,7 @@ static int continue_to(canopy_solver *S, double P, int *folded);
 static int homotopy_at(canopy_solver *S, double Ph, double f1)
 {
     S->pr.tau = 0.0, S->fmean = 1.0;
-    int st = continuation_cold(S, Ph);
+    int st = continuation_cold(S, Ph, 1);
     double tau = 0.0, h = TAU_STEP;
     int split_tried = 0;
     solution g = {0};
@@ -504,18 +548,18 @@ static int pressure_homotopy(canopy_solver *S, double P)
     return set_error(S->errmsg, st, "from uniform pressure: %s", first);
 }
 
-int continuation_cold(canopy_solver *S, double P)
+int continuation_cold(canopy_solver *S, double P, int at_target)
 {
     history *h = S->hist;
     h->budget = S->set.growth_budget;
     S->have_solution = 0;
-    int st = cold_at(S, P);
+    int st = at_target ? cold_at(S, P) : CANOPY_ENOCONV;
     if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
     /* the anchors (see the head of the file), each load once: just above the
-       target (unless it is far below the scene's unit, where single shooting
-       near it is hopeless), the unit's loads, then just below */
+       target, the unit's loads, then just below; after a spurious root at
+       the target (at_target 0) not near it, where the same branch is likely */
     enum { NNEAR = sizeof ANCHOR_NEAR / sizeof *ANCHOR_NEAR };
     enum { NA = NNEAR + sizeof ANCHOR_UNITS / sizeof *ANCHOR_UNITS };
     double cand[NA];
@@ -523,7 +567,7 @@ int continuation_cold(canopy_solver *S, double P)
     for (int pass = 0; pass < 3; pass++)
         for (int i = 0; i < (pass == 1 ? NA - NNEAR : NNEAR); i++) {
             double f = pass == 1 ? 0.0 : ANCHOR_NEAR[i];
-            if (pass == 0 && (f < 1.0 || P < ANCHOR_FAR_BELOW)) continue;
+            if (pass == 0 && (f < 1.0 || !at_target)) continue;
             if (pass == 2 && f > 1.0) continue;
             double Pa = pass == 1 ? ANCHOR_UNITS[i] : P * f; /* the unit loads in units of E L */
             int near = fabs(log(Pa / P)) < log(1.5);
@@ -752,7 +796,7 @@ static int continue_to(canopy_solver *S, double P, int *folded)
 int continuation_reach(canopy_solver *S, double P)
 {
     S->limit_load = NAN;
-    if (!S->have_solution) return continuation_cold(S, P);
+    if (!S->have_solution) return continuation_cold(S, P, 1);
     if (S->sol.P == P) return CANOPY_SUCCESS;
     int folded;
     return continue_to(S, P, &folded);

@@ -18,8 +18,10 @@ int continuation_reach(canopy_solver *S, double P);
 /* Newton from the guess; on success the root is held, with its tangent,
    and the layout adapted. */
 int continuation_hold(canopy_solver *S, solution *guess);
-/* A cold start at P from nothing (see continuation.c). */
-int continuation_cold(canopy_solver *S, double P);
+/* A cold start at P from nothing (see continuation.c); without at_target
+   from the anchor loads only (the start at the target failed: S->errmsg
+   says why). */
+int continuation_cold(canopy_solver *S, double P, int at_target);
 /* The bracket of the ring residual on lambda_theta0 at pressure p0 (0: on
    the curve of zero reaction), for the reaction of Fig. 3. */
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope);

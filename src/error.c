@@ -5,6 +5,7 @@
 #include "common.h"
 
 #include <stdio.h>
+#include <time.h>
 
 int set_error(char *buf, int status, const char *fmt, ...)
 {
@@ -65,4 +66,11 @@ const char *canopy_status_word(int status)
     default:
         return "unknown";
     }
+}
+
+double cpu_seconds_now(void)
+{
+    struct timespec t;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return (double)clock() / CLOCKS_PER_SEC;
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }

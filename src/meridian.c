@@ -470,3 +470,12 @@ void meridian_reset_stats(meridian *m)
 {
     m->nrhs = m->nsteps = m->nshots = 0;
 }
+
+int meridian_set_tolerances(meridian *m, double rtol, double atol)
+{
+    for (int i = 0; i < 2; i++) {
+        struct integrator *it = i == 0 ? &m->full : &m->plain;
+        if (it->cvode && CVodeSStolerances(it->cvode, rtol, atol) != CV_SUCCESS) return -1;
+    }
+    return 0;
+}

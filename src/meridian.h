@@ -60,6 +60,8 @@ int meridian_zone_of(const meridian *m, double s, const double *y);
 void meridian_set_apex(meridian *m, double N, double lambda);
 
 /* Counters accumulated over all segments since the last reset. */
+/* New tolerances for the following segments. Returns 0 or -1. */
+int meridian_set_tolerances(meridian *m, double rtol, double atol);
 void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots);
 void meridian_reset_stats(meridian *m);
 

@@ -142,6 +142,7 @@ static double mean_pressure_shape(const canopy_solver *S)
 canopy_solver *canopy_solver_alloc(canopy_scene *scene)
 {
     if (canopy_scene_validate(scene) != CANOPY_SUCCESS) return NULL;
+    double t0 = cpu_seconds_now();
     canopy_solver *S = calloc(1, sizeof *S);
     if (!S || !(S->scene = canopy_scene_clone(scene)) || !(S->scaled = canopy_scene_clone(scene)) ||
         !(S->sh = shooter_alloc()) || !(S->hist = history_alloc())) {
@@ -179,6 +180,7 @@ canopy_solver *canopy_solver_alloc(canopy_scene *scene)
     if (pressure_init(&S->pr, S->scaled, scene->errmsg) != CANOPY_SUCCESS) goto fail;
     S->fmean = mean_pressure_shape(S);
     if (!(S->mer = meridian_alloc(&S->geo, &S->mat, &S->pr, &S->set, scene->errmsg))) goto fail;
+    S->setup_seconds = cpu_seconds_now() - t0;
     return S;
 fail:
     canopy_solver_free(S);
@@ -204,6 +206,11 @@ void canopy_solver_free(canopy_solver *S)
 const char *canopy_solver_errmsg(const canopy_solver *S)
 {
     return S ? S->errmsg : "";
+}
+
+double canopy_solver_setup_seconds(const canopy_solver *S)
+{
+    return S->setup_seconds;
 }
 
 double canopy_solver_limit_load(const canopy_solver *S)
@@ -413,26 +420,50 @@ static int settle(canopy_solver *S, canopy_result *res)
    a root of the shooting equations whose meridian does not satisfy the ODE
    between the nodes to the tolerance (boundary layers, spurious branches):
    its profile is checked a posteriori (canopy_verify, a few ms) and
-   rejected above canopy_verify_bound. Not without a hole: the apex cap is
-   not a solution of the ODE (its error is of order apex_eps_phi^2). */
-static int check_cold(canopy_solver *S)
-{
-    canopy_verify_info info;
-    int st = canopy_verify_detail(S, CANOPY_VERIFY_POINTS, &info);
-    if (st != CANOPY_SUCCESS) return st;
-    double bound = canopy_verify_bound(S);
-    /* a re-integration that breaks down (an infinite defect: very stiff
-       cloth) proves nothing either way */
-    if (info.defect <= bound || info.failed > 0) return CANOPY_SUCCESS;
-    return set_error(S->errmsg, CANOPY_ENOCONV,
-                     "the cold start ended on a root whose meridian fails the a-posteriori check "
-                     "(defect %.3g > 100 rtol = %.3g at s = %.6g)",
-                     info.defect, bound, info.s);
-}
+   rejected above canopy_verify_bound. A defect not far above the bound is
+   the integration's own error where the trajectories are sensitive: the
+   root is solved again at tolerances REFINE_RTOL times tighter (at most
+   REFINE_TIMES times) and checked again. Not without a hole: the apex cap
+   is not a solution of the ODE (its error is of order apex_eps_phi^2). */
+#define REFINE_RTOL 0.1
+#define REFINE_TIMES 2
+#define REFINE_DEFECT 1e3
 
-static double cpu_now(void)
+static int check_cold(canopy_solver *S, canopy_result *res)
 {
-    return (double)clock() / CLOCKS_PER_SEC;
+    const double rtol = S->set.rtol, atol = S->set.atol, bound = canopy_verify_bound(S);
+    canopy_verify_info info;
+    int st;
+    for (int k = 0;; k++) {
+        st = canopy_verify_detail(S, CANOPY_VERIFY_POINTS, &info);
+        /* a re-integration that breaks down (an infinite defect: very stiff
+           cloth) proves nothing either way */
+        if (st != CANOPY_SUCCESS || info.defect <= bound || info.failed > 0) break;
+        if (k == REFINE_TIMES || !(info.defect <= REFINE_DEFECT * bound)) {
+            st = set_error(S->errmsg, CANOPY_ENOCONV,
+                           "the cold start ended on a root whose meridian fails the a-posteriori "
+                           "check (defect %.3g > 100 rtol = %.3g at s = %.6g)",
+                           info.defect, bound, info.s);
+            break;
+        }
+        S->set.rtol *= REFINE_RTOL, S->set.atol *= REFINE_RTOL;
+        solution g = {0};
+        if (meridian_set_tolerances(S->mer, S->set.rtol, S->set.atol) != 0 ||
+            solution_copy(&g, &S->sol) != 0) {
+            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+            break;
+        }
+        st = continuation_hold(S, &g);
+        solution_free(&g);
+        if (st == CANOPY_SUCCESS) st = settle(S, res);
+        if (st != CANOPY_SUCCESS) break;
+    }
+    if (S->set.rtol != rtol) {
+        S->set.rtol = rtol, S->set.atol = atol;
+        if (meridian_set_tolerances(S->mer, rtol, atol) != 0 && st == CANOPY_SUCCESS)
+            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    return st;
 }
 
 /* The march records no maximum of rbar: it comes from the march's profile
@@ -451,7 +482,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
         return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
-    double t0 = cpu_now(), Ps = in_units(P, S->stiff * S->len);
+    double t0 = cpu_seconds_now(), Ps = in_units(P, S->stiff * S->len);
     meridian_reset_stats(S->mer);
     S->newton_iterations = 0;
     S->errmsg[0] = S->shot_err[0] = 0;
@@ -471,15 +502,24 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     else
         st = continuation_reach(S, Ps);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
-    if (st == CANOPY_SUCCESS && cold && !S->apex) st = check_cold(S);
+    if (st == CANOPY_SUCCESS && cold && !S->apex) {
+        st = check_cold(S, res);
+        /* a spurious root at the target: the branch from the anchor loads */
+        if (st == CANOPY_ENOCONV) {
+            drop_solution(S);
+            st = continuation_cold(S, Ps, 0);
+            if (st == CANOPY_SUCCESS) st = settle(S, res);
+            if (st == CANOPY_SUCCESS) st = check_cold(S, res);
+        }
+    }
     /* a warm start that fails may still succeed cold */
     if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && !cold && st != CANOPY_ENOMEM) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
         drop_solution(S);
-        st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps);
+        st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps, 1);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
-        if (st == CANOPY_SUCCESS && !S->apex) st = check_cold(S);
+        if (st == CANOPY_SUCCESS && !S->apex) st = check_cold(S, res);
         if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
     }
     if (st != CANOPY_SUCCESS) {
@@ -504,7 +544,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     res->load = P; /* exactly the load asked for */
     meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
     res->newton_iterations = S->newton_iterations;
-    res->cpu_seconds = cpu_now() - t0;
+    res->cpu_seconds = cpu_seconds_now() - t0;
     return CANOPY_SUCCESS;
 }
 
@@ -563,14 +603,14 @@ static int transplant(canopy_solver *T, const canopy_solver *F, double P)
 static int solve_from(canopy_solver *T, const canopy_solver *F, double P, canopy_result *res)
 {
     if (F && T->set.method != METHOD_MARCH) {
-        double t0 = cpu_now();
+        double t0 = cpu_seconds_now();
         meridian_reset_stats(T->mer);
         T->newton_iterations = 0;
         int st = transplant(T, F, in_units(P, T->stiff * T->len));
         long nrhs, nsteps, nshots;
         meridian_stats(T->mer, &nrhs, &nsteps, &nshots);
         int iters = T->newton_iterations;
-        double cpu = cpu_now() - t0;
+        double cpu = cpu_seconds_now() - t0;
         if (st == CANOPY_SUCCESS && canopy_solve(T, P, res) == CANOPY_SUCCESS) {
             res->rhs_evaluations += nrhs, res->ode_steps += nsteps, res->shots += nshots;
             res->newton_iterations += iters;

@@ -34,6 +34,7 @@ struct canopy_solver {
     double limit_load; /* scaled; NAN unless the last solve ended at a limit load */
     double limit_lt;   /* lambda_theta0 there */
     int newton_iterations;
+    double setup_seconds; /* CPU time of canopy_solver_alloc */
     char errmsg[ERRMSG_LEN];
     char shot_err[ERRMSG_LEN];
     struct march_state *march; /* march.c */

@@ -109,8 +109,10 @@ static void state_at(const canopy_profile *p, size_t i, double *y)
 static double end_residual(const canopy_profile *p, const geometry *geo, double L, double rscale)
 {
     size_t e = p->count - 1;
-    double beta = asin(fmin(1.0, p->rbar[0] / L));
-    double res = fabs(p->phibar[0] - (beta + 0.5 * M_PI));
+    /* the cords (17)-(18): rbar_C = L sin beta, phibar_C = beta + pi/2, as
+       rbar_C + L cos phibar_C = 0 (bc.c), which stays well conditioned as
+       the cords become horizontal (beta -> pi/2) */
+    double res = fabs(p->rbar[0] + L * cos(p->phibar[0])) / L;
     if (geo->rE == 0.0) { /* a regular apex on the axis */
         res = fmax(res, fabs(p->rbar[e]) / rscale);
         res = fmax(res, fabs(p->phibar[e]));
@@ -118,7 +120,11 @@ static double end_residual(const canopy_profile *p, const geometry *geo, double 
         double P = 2.0 * M_PI * p->r[0] * p->Ns[0] * sin(p->phibar[0]);
         double R = 2.0 * M_PI * p->r[e] * p->Ns[e] * sin(p->phibar[e]);
         res = fmax(res, fabs(p->rbar[e] - geo->rE) / rscale);
-        res = fmax(res, fabs(R) / P);
+        /* the reaction relative to the larger of the forces that meet at
+           the ring: the load, or the meridional force 2 pi F_E, which the
+           pressure makes far larger than P on a strongly inflated canopy
+           (there R / (2 pi F_E) = sin phibar_E, the condition itself) */
+        res = fmax(res, fabs(R) / fmax(P, 2.0 * M_PI * fabs(p->r[e] * p->Ns[e])));
     }
     return res;
 }
