@@ -164,7 +164,7 @@ typedef struct {
     long ode_steps;                        /* CVODE steps */
     long shots;                            /* meridian integrations */
     double residual_norm;                  /* final max-norm of the shooting residuals */
-    double cpu_seconds;                    /* CPU time of this solve */
+    double cpu_seconds;                    /* CPU time of this solve (its thread's) */
     double max_rbar;   /* the largest deformed radius (the inflated radius; max_rbar / r(C)
                           is the inflated-to-constructed ratio) */
     double s_max_rbar; /* where it is attained */

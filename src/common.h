@@ -5,6 +5,7 @@
 #include "canopy.h"
 
 #include <stdarg.h>
+#include <time.h>
 
 #define ERRMSG_LEN 512
 
@@ -20,5 +21,18 @@
 
 /* Writes a printf-style message into buf (of ERRMSG_LEN) and returns status. */
 int set_error(char *buf, int status, const char *fmt, ...) PRINTF_LIKE(3, 4);
+
+/* CPU seconds of the calling thread (cpu_seconds of a result): clock()
+   counts the whole process, so solves running in other threads would
+   inflate it. */
+static inline double thread_cpu_seconds(void)
+{
+#ifdef CLOCK_THREAD_CPUTIME_ID
+    struct timespec t;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+        return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+#endif
+    return (double)clock() / CLOCKS_PER_SEC;
+}
 
 #endif /* CANOPY_COMMON_H */

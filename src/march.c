@@ -512,7 +512,7 @@ static int fill_result(canopy_solver *S, double P, double lt0, double p, const s
 
 int march_solve(canopy_solver *S, double P, canopy_result *res)
 {
-    clock_t c0 = clock();
+    double c0 = thread_cpu_seconds();
     S->errmsg[0] = 0;
     /* the grid is uniform in z (Section 3.2): a flat part has no extent in z */
     if (S->geo.type == SHAPE_POLYLINE) {
@@ -560,7 +560,7 @@ int march_solve(canopy_solver *S, double P, canopy_result *res)
     res->rhs_evaluations = ms->steps;
     res->ode_steps = 0;
     res->shots = ms->shots;
-    res->cpu_seconds = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    res->cpu_seconds = thread_cpu_seconds() - c0;
     return CANOPY_SUCCESS;
 }
 

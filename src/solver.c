@@ -432,7 +432,7 @@ static int check_cold(canopy_solver *S)
 
 static double cpu_now(void)
 {
-    return (double)clock() / CLOCKS_PER_SEC;
+    return thread_cpu_seconds();
 }
 
 /* The march records no maximum of rbar: it comes from the march's profile
