@@ -1,11 +1,13 @@
 /*
  * canopy: the command-line tool. Reads a scene file, applies --set overrides
- * and runs one of four commands: solve (one load), sweep (incremental
+ * and runs one of five commands: solve (one load), sweep (incremental
  * loading over a range of loads), reaction (the ring reaction R against a
- * trial pressure, the paper's Fig. 3) and critical (the loads at which a
- * wrinkle zone appears or vanishes). This is the only file of the project
- * that prints to the terminal or decides an exit status; the library only
- * returns status codes and keeps the message of its last failure.
+ * trial pressure, the paper's Fig. 3), critical (the loads at which a
+ * wrinkle zone appears or vanishes) and batch (cold solves of many scene
+ * files on several threads, one JSON line each). This is the only file of
+ * the project that prints to the terminal or decides an exit status; the
+ * library only returns status codes and keeps the message of its last
+ * failure.
  *
  * Output files are written to FILE.tmp.XXXXXX in the same directory and
  * renamed over FILE once complete, so a reader never sees half a file.
@@ -17,6 +19,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,6 +56,7 @@ static const char usage_head[] =
     "       canopy sweep SCENE --vary SECTION.KEY=FROM:TO:N [--log] [--out FILE] [--set ...]\n"
     "       canopy reaction SCENE --pressures FROM:TO:N [--out FILE] [--set ...]\n"
     "       canopy critical SCENE [--loads FROM:TO] [--json] [--set ...]\n"
+    "       canopy batch SCENE... [--jobs N] [--out FILE] [--set ...] [--verify] [--quiet]\n"
     "       canopy --help | --version\n"
     "\n"
     "Steady shape, stress resultants and wrinkle zones of an axisymmetric parachute\n"
@@ -109,6 +113,20 @@ static const char usage_critical[] =
     "  (a failed solve is reported on standard error and exits 3; the critical loads\n"
     "  found elsewhere in the range are still printed)\n";
 
+static const char usage_batch[] =
+    "\n"
+    "batch SCENE...: solves every SCENE at its own load.P (cold, --set applied to each)\n"
+    "  and writes JSON Lines: one object per SCENE, in the order given, with \"scene\"\n"
+    "  (the file name) and then the fields of solve --json; a scene that cannot be read\n"
+    "  or solved is a line with its status and message, and the others still run\n"
+    "  --jobs N    solve on N threads (default 1; 0 or auto: one per online CPU)\n"
+    "  --out FILE  write the lines to FILE instead of standard output\n"
+    "  --verify    check every solution a posteriori, as solve --verify does\n"
+    "  --quiet     show no progress (shown only when standard error is a terminal)\n"
+    "  exit status: the first that applies of 4 (the output could not be written),\n"
+    "  5 (out of memory), 2 (some scene was invalid input), 3 (some scene failed to\n"
+    "  solve), 0\n";
+
 static const char usage_exit[] =
     "\n"
     "Output files are written to FILE.tmp.XXXXXX and renamed over FILE when complete.\n"
@@ -119,7 +137,8 @@ static const char usage_exit[] =
     "  2  invalid input: scene file missing, unreadable or invalid, bad --set, or a\n"
     "     scene this version does not support\n"
     "  3  solve failure: no convergence, or the meridian integration broke down (sweep,\n"
-    "     reaction, critical: at least one point failed; the other rows are still written)\n"
+    "     reaction, critical, batch: at least one point or scene failed; the other rows\n"
+    "     are still written)\n"
     "  4  an output file or standard output could not be written\n"
     "  5  anything else (out of memory, unexpected failure)\n";
 
@@ -186,7 +205,9 @@ enum {
     OPT_OUT = 1 << 6,
     OPT_PRESSURES = 1 << 7,
     OPT_VERIFY = 1 << 8,
-    OPT_VARY = 1 << 9
+    OPT_VARY = 1 << 9,
+    OPT_JOBS = 1 << 10,
+    OPT_SCENES = 1 << 11 /* not an option: the command takes several SCENEs */
 };
 
 static const struct {
@@ -197,17 +218,19 @@ static const struct {
     {"--set", OPT_SET, 1},     {"--json", OPT_JSON, 0},           {"--profile", OPT_PROFILE, 1},
     {"--quiet", OPT_QUIET, 0}, {"--loads", OPT_LOADS, 1},         {"--log", OPT_LOG, 0},
     {"--out", OPT_OUT, 1},     {"--pressures", OPT_PRESSURES, 1}, {"--verify", OPT_VERIFY, 0},
-    {"--vary", OPT_VARY, 1},
+    {"--vary", OPT_VARY, 1},   {"--jobs", OPT_JOBS, 1},
 };
 
 /* The parsed command line of one command. Strings point into argv. */
 typedef struct {
     const char *command;
-    const char *scene;
+    const char *scene;   /* the first of scenes */
+    const char **scenes; /* batch: all of them */
+    size_t nscenes;
     const char **sets; /* "section.key=value" */
     size_t nsets;
     int json, quiet, log, verify;
-    const char *profile, *out, *loads, *pressures, *vary;
+    const char *profile, *out, *loads, *pressures, *vary, *jobs;
 } options;
 
 /* Stores one option; value is NULL for flags. */
@@ -244,6 +267,9 @@ static void store_option(options *o, unsigned flag, const char *value)
     case OPT_VARY:
         o->vary = value;
         break;
+    case OPT_JOBS:
+        o->jobs = value;
+        break;
     default:
         break;
     }
@@ -254,18 +280,19 @@ static void store_option(options *o, unsigned flag, const char *value)
 /* Parses argv[first..argc-1] for a command accepting the options in
    `allowed`. Accepts "--opt VALUE" and "--opt=VALUE"; "--" ends the options.
    Returns 0, HELP_ASKED, or EXIT_USAGE after printing why.
-   o->sets must have room for argc entries. */
+   o->sets and o->scenes must have room for argc entries. */
 static int parse_options(options *o, int argc, char **argv, int first, unsigned allowed)
 {
     int no_more_options = 0;
     for (int i = first; i < argc; i++) {
         const char *arg = argv[i];
         if (no_more_options || arg[0] != '-' || strcmp(arg, "-") == 0) {
-            if (o->scene) {
+            if (o->scene && !(allowed & OPT_SCENES)) {
                 errorf("unexpected argument '%s' (%s takes one SCENE)", arg, o->command);
                 return EXIT_USAGE;
             }
-            o->scene = arg;
+            if (!o->scene) o->scene = arg;
+            o->scenes[o->nscenes++] = arg;
             continue;
         }
         if (strcmp(arg, "--") == 0) {
@@ -279,7 +306,7 @@ static int parse_options(options *o, int argc, char **argv, int first, unsigned 
         while (k < n && !(strlen(option_table[k].name) == len &&
                           strncmp(option_table[k].name, arg, len) == 0))
             k++;
-        if (k == n || !(option_table[k].flag & allowed)) {
+        if (k == n || !(option_table[k].flag & allowed & ~(unsigned)OPT_SCENES)) {
             errorf("unknown option '%.*s' for %s (see canopy %s --help)", (int)len, arg, o->command,
                    o->command);
             return EXIT_USAGE;
@@ -305,7 +332,8 @@ static int parse_options(options *o, int argc, char **argv, int first, unsigned 
         store_option(o, option_table[k].flag, value);
     }
     if (!o->scene) {
-        errorf("%s needs a SCENE file (see canopy %s --help)", o->command, o->command);
+        errorf("%s needs %s SCENE file (see canopy %s --help)", o->command,
+               allowed & OPT_SCENES ? "at least one" : "a", o->command);
         return EXIT_USAGE;
     }
     return 0;
@@ -492,74 +520,122 @@ static void json_string(FILE *fp, const char *s)
     fputc('"', fp);
 }
 
-static void json_number(FILE *fp, const char *key, double x)
+/* A JSON object being written: one field a line (solve --json), or the
+   whole object on one line (JSON Lines, batch). */
+typedef struct {
+    FILE *fp;
+    int one_line;
+    int fields; /* written so far */
+} json_object;
+
+static json_object json_begin(FILE *fp, int one_line)
 {
-    fprintf(fp, ",\n  \"%s\": ", key);
+    json_object j = {fp, one_line, 0};
+    fputc('{', fp);
+    return j;
+}
+
+/* Starts the next field: separator, key and colon. */
+static void json_key(json_object *j, const char *key)
+{
+    fputs(j->fields++ ? "," : "", j->fp);
+    fputs(j->one_line ? (j->fields > 1 ? " " : "") : "\n  ", j->fp);
+    json_string(j->fp, key);
+    fputs(": ", j->fp);
+}
+
+static void json_end(json_object *j)
+{
+    fputs(j->one_line ? "}\n" : "\n}\n", j->fp);
+}
+
+static void json_text(json_object *j, const char *key, const char *text)
+{
+    json_key(j, key);
+    json_string(j->fp, text);
+}
+
+/* A finite number as %.17g, anything else as null. */
+static void json_value(FILE *fp, double x)
+{
     if (isfinite(x))
         fprintf(fp, "%.17g", x);
     else
         fputs("null", fp);
 }
 
-/* defect: canopy_verify's, or NULL when not asked for. */
-static void json_result(FILE *fp, int status, const canopy_result *r, const double *defect)
+static void json_number(json_object *j, const char *key, double x)
 {
-    fputs("{\n  \"status\": ", fp);
-    json_string(fp, canopy_status_word(status));
-    json_number(fp, "load", r->load);
-    json_number(fp, "pressure", r->pressure);
-    json_number(fp, "lambda_theta0", r->lambda_theta0);
-    json_number(fp, "reaction", r->reaction);
-    fputs(",\n  \"wrinkle_zones\": [", fp);
+    json_key(j, key);
+    json_value(j->fp, x);
+}
+
+static void json_integer(json_object *j, const char *key, long x)
+{
+    json_key(j, key);
+    fprintf(j->fp, "%ld", x);
+}
+
+/* The fields of a result (solve --json); defect: canopy_verify's, or NULL
+   when not asked for. */
+static void json_result(json_object *j, int status, const canopy_result *r, const double *defect)
+{
+    json_text(j, "status", canopy_status_word(status));
+    json_number(j, "load", r->load);
+    json_number(j, "pressure", r->pressure);
+    json_number(j, "lambda_theta0", r->lambda_theta0);
+    json_number(j, "reaction", r->reaction);
+    json_key(j, "wrinkle_zones");
+    fputc('[', j->fp);
     for (int k = 0; k < r->nzones && k < CANOPY_MAX_ZONES; k++) {
-        fputs(k ? ", [" : "[", fp);
-        for (int j = 0; j < 2; j++) {
-            if (j) fputs(", ", fp);
-            if (isfinite(r->zones[k][j]))
-                fprintf(fp, "%.17g", r->zones[k][j]);
-            else
-                fputs("null", fp);
-        }
-        fputc(']', fp);
+        fputs(k ? ", [" : "[", j->fp);
+        json_value(j->fp, r->zones[k][0]);
+        fputs(", ", j->fp);
+        json_value(j->fp, r->zones[k][1]);
+        fputc(']', j->fp);
     }
-    fputc(']', fp);
-    json_number(fp, "wrinkle_fraction", r->wrinkle_fraction);
-    json_number(fp, "max_Ns", r->max_Ns);
-    json_number(fp, "max_Ntheta", r->max_Ntheta);
-    json_number(fp, "max_lambda_s", r->max_lambda_s);
-    json_number(fp, "max_lambda_theta", r->max_lambda_theta);
-    json_number(fp, "top_height", r->top_height);
-    json_number(fp, "max_rbar", r->max_rbar);
-    json_number(fp, "s_max_rbar", r->s_max_rbar);
-    json_number(fp, "meridian_length", r->meridian_length);
-    fprintf(fp, ",\n  \"newton_iterations\": %d", r->newton_iterations);
-    fprintf(fp, ",\n  \"rhs_evaluations\": %ld", r->rhs_evaluations);
-    fprintf(fp, ",\n  \"ode_steps\": %ld", r->ode_steps);
-    fprintf(fp, ",\n  \"shots\": %ld", r->shots);
-    json_number(fp, "residual_norm", r->residual_norm);
-    json_number(fp, "cpu_seconds", r->cpu_seconds);
-    json_number(fp, "min_wrinkle_margin", r->min_wrinkle_margin);
-    if (defect) json_number(fp, "defect", *defect);
+    fputc(']', j->fp);
+    json_number(j, "wrinkle_fraction", r->wrinkle_fraction);
+    json_number(j, "max_Ns", r->max_Ns);
+    json_number(j, "max_Ntheta", r->max_Ntheta);
+    json_number(j, "max_lambda_s", r->max_lambda_s);
+    json_number(j, "max_lambda_theta", r->max_lambda_theta);
+    json_number(j, "top_height", r->top_height);
+    json_number(j, "max_rbar", r->max_rbar);
+    json_number(j, "s_max_rbar", r->s_max_rbar);
+    json_number(j, "meridian_length", r->meridian_length);
+    json_integer(j, "newton_iterations", r->newton_iterations);
+    json_integer(j, "rhs_evaluations", r->rhs_evaluations);
+    json_integer(j, "ode_steps", r->ode_steps);
+    json_integer(j, "shots", r->shots);
+    json_number(j, "residual_norm", r->residual_norm);
+    json_number(j, "cpu_seconds", r->cpu_seconds);
+    json_number(j, "min_wrinkle_margin", r->min_wrinkle_margin);
+    if (defect) json_number(j, "defect", *defect);
     if (r->apex_stretch != 0) {
-        json_number(fp, "apex_stretch", r->apex_stretch);
-        json_number(fp, "apex_curvature", r->apex_curvature);
+        json_number(j, "apex_stretch", r->apex_stretch);
+        json_number(j, "apex_curvature", r->apex_curvature);
     }
-    fputs("\n}\n", fp);
+}
+
+/* The fields of a failure: status, message and, for a limit load (finite
+   limit), limit_load. */
+static void json_failure(json_object *j, int status, const char *msg, double limit)
+{
+    json_text(j, "status", canopy_status_word(status));
+    json_text(j, "message", message_or(msg, status));
+    if (isfinite(limit)) json_number(j, "limit_load", limit);
 }
 
 /* Reports a library failure: one stderr line, and with --json the object
    {"status", "message"} on stdout. Returns the exit status. */
 static int fail_limit(const options *o, int status, const char *msg, double limit)
 {
-    msg = message_or(msg, status);
-    errorf("%s", msg);
+    errorf("%s", message_or(msg, status));
     if (o->json) {
-        fputs("{\n  \"status\": ", stdout);
-        json_string(stdout, canopy_status_word(status));
-        fputs(",\n  \"message\": ", stdout);
-        json_string(stdout, msg);
-        if (isfinite(limit)) json_number(stdout, "limit_load", limit);
-        fputs("\n}\n", stdout);
+        json_object j = json_begin(stdout, 0);
+        json_failure(&j, status, msg, limit);
+        json_end(&j);
         fflush(stdout);
     }
     return exit_status(status);
@@ -573,28 +649,41 @@ static int fail(const options *o, int status, const char *msg)
 /* ------------------------------------------------------------------------ */
 /* Scene and solver                                                         */
 
-/* Reads the scene and applies --set. Returns 0 or an exit status after
-   reporting why; on failure *scene may still need freeing. */
-static int setup_scene(const options *o, canopy_scene **scene)
+/* Reads the scene file path, applies --set and validates. Returns a library
+   status; on failure *msg is the scene's message (or "" for out of memory)
+   and *scene may still need freeing. Prints nothing (batch calls it from
+   several threads). */
+static int load_scene(const options *o, const char *path, canopy_scene **scene, const char **msg)
 {
-    if (!(*scene = canopy_scene_alloc())) return fail(o, CANOPY_ENOMEM, NULL);
-    int st = canopy_scene_load(*scene, o->scene);
-    if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
-    for (size_t i = 0; i < o->nsets; i++) {
+    *msg = "";
+    if (!(*scene = canopy_scene_alloc())) return CANOPY_ENOMEM;
+    *msg = canopy_scene_errmsg(*scene);
+    int st = canopy_scene_load(*scene, path);
+    for (size_t i = 0; st >= 0 && i < o->nsets; i++) {
         const char *eq = strchr(o->sets[i], '='); /* checked by parse_options */
         char *key = malloc((size_t)(eq - o->sets[i]) + 1);
-        if (!key) return fail(o, CANOPY_ENOMEM, NULL);
+        if (!key) {
+            *msg = "";
+            return CANOPY_ENOMEM;
+        }
         memcpy(key, o->sets[i], (size_t)(eq - o->sets[i]));
         key[eq - o->sets[i]] = '\0';
         st = canopy_scene_set(*scene, key, eq + 1, NULL);
         free(key);
-        if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
     }
     /* canopy_solver_alloc validates too, but returns no status; validating
        first tells invalid input from other failures. */
-    st = canopy_scene_validate(*scene);
-    if (st < 0) return fail(o, st, canopy_scene_errmsg(*scene));
-    return 0;
+    if (st >= 0) st = canopy_scene_validate(*scene);
+    return st;
+}
+
+/* Reads the scene and applies --set. Returns 0 or an exit status after
+   reporting why; on failure *scene may still need freeing. */
+static int setup_scene(const options *o, canopy_scene **scene)
+{
+    const char *msg;
+    int st = load_scene(o, o->scene, scene, &msg);
+    return st < 0 ? fail(o, st, msg) : 0;
 }
 
 /* Reads the scene, applies --set and builds the solver. Returns 0 or an exit
@@ -664,40 +753,81 @@ static void print_summary(const canopy_result *r, const double *defect, double b
     if (defect) printf("defect              %.3g (at most %.3g)\n", *defect, bound);
 }
 
+/* What a cold solve of one scene came to (solve, and each scene of batch). */
+typedef struct {
+    int status;           /* CANOPY_SUCCESS or the failure */
+    char message[1024];   /* on failure: why (the library's message) */
+    double limit;         /* CANOPY_ELIMIT: the limit load, else NAN */
+    canopy_result res;    /* on success */
+    double defect, bound; /* --verify: canopy_verify's defect and its bound */
+} outcome;
+
+/* Reads the scene file path, applies --set, solves at its load.P and, with
+   --verify, checks the solution. Fills *oc and returns oc->status. The
+   scene and solver are left for the caller to free (both may be NULL).
+   Prints nothing: batch calls it from several threads. */
+static int solve_scene(const options *o, const char *path, outcome *oc, canopy_scene **scene,
+                       canopy_solver **solver)
+{
+    const char *msg = "";
+    oc->limit = oc->defect = oc->bound = NAN;
+    oc->message[0] = '\0';
+    *solver = NULL;
+    int st = load_scene(o, path, scene, &msg);
+    if (st >= 0 && !(*solver = canopy_solver_alloc(*scene))) {
+        st = CANOPY_EINVAL;
+        msg = canopy_scene_errmsg(*scene);
+    }
+    if (st >= 0) {
+        st = canopy_solve(*solver, canopy_scene_load_P(*scene), &oc->res);
+        msg = canopy_solver_errmsg(*solver);
+        if (st < 0) oc->limit = canopy_solver_limit_load(*solver);
+    }
+    if (st >= 0 && o->verify) {
+        /* a solution that fails its a-posteriori check is no solution */
+        oc->bound = canopy_verify_bound(*solver);
+        st = canopy_verify(*solver, &oc->defect);
+        msg = canopy_solver_errmsg(*solver);
+        if (st >= 0 && !(oc->defect <= oc->bound)) {
+            st = CANOPY_ENOCONV;
+            msg = oc->message;
+            snprintf(oc->message, sizeof oc->message,
+                     "the solution at P = %g fails its a-posteriori check: defect %.3g exceeds "
+                     "100 rtol = %.3g",
+                     oc->res.load, oc->defect, oc->bound);
+        }
+    }
+    oc->status = st < 0 ? st : CANOPY_SUCCESS;
+    if (st < 0 && msg != oc->message)
+        snprintf(oc->message, sizeof oc->message, "%s", message_or(msg, st));
+    return oc->status;
+}
+
+/* The JSON fields of an outcome. */
+static void json_outcome(json_object *j, const options *o, const outcome *oc)
+{
+    if (oc->status < 0)
+        json_failure(j, oc->status, oc->message, oc->limit);
+    else
+        json_result(j, oc->status, &oc->res, o->verify ? &oc->defect : NULL);
+}
+
 static int run_solve(const options *o)
 {
     canopy_scene *scene = NULL;
     canopy_solver *solver = NULL;
-    canopy_result res;
-    double defect = NAN, bound = NAN;
-    int rc = setup(o, &scene, &solver);
-    if (rc == 0) {
-        int st = canopy_solve(solver, canopy_scene_load_P(scene), &res);
-        if (st < 0)
-            rc = fail_limit(o, st, canopy_solver_errmsg(solver), canopy_solver_limit_load(solver));
-    }
-    if (rc == 0 && o->verify) {
-        /* a solution that fails its a-posteriori check is no solution */
-        bound = canopy_verify_bound(solver);
-        int st = canopy_verify(solver, &defect);
-        if (st < 0) {
-            rc = fail(o, st, canopy_solver_errmsg(solver));
-        } else if (!(defect <= bound)) {
-            char msg[256];
-            snprintf(msg, sizeof msg,
-                     "the solution at P = %g fails its a-posteriori check: defect %.3g exceeds "
-                     "100 rtol = %.3g",
-                     res.load, defect, bound);
-            rc = fail(o, CANOPY_ENOCONV, msg);
-        }
-    }
+    outcome oc;
+    int st = solve_scene(o, o->scene, &oc, &scene, &solver);
+    int rc = st < 0 ? fail_limit(o, st, oc.message, oc.limit) : 0;
     if (rc == 0 && o->profile) rc = write_profile(solver, o->profile);
     if (rc == 0) {
-        const double *d = o->verify ? &defect : NULL;
-        if (o->json)
-            json_result(stdout, CANOPY_SUCCESS, &res, d);
-        else if (!o->quiet)
-            print_summary(&res, d, bound);
+        if (o->json) {
+            json_object j = json_begin(stdout, 0);
+            json_outcome(&j, o, &oc);
+            json_end(&j);
+        } else if (!o->quiet) {
+            print_summary(&oc.res, o->verify ? &oc.defect : NULL, oc.bound);
+        }
         rc = flush_stdout();
     }
     canopy_solver_free(solver);
@@ -1033,6 +1163,157 @@ static int run_critical(const options *o)
 }
 
 /* ------------------------------------------------------------------------ */
+/* batch                                                                    */
+
+/* Most threads batch starts. */
+#define BATCH_MAX_JOBS 1024
+
+/* The scenes of a batch, shared by its threads. Workers take the next scene
+   under the lock and store its outcome; the main thread writes the outcomes
+   in input order as they become available and frees them. */
+typedef struct {
+    const options *o;
+    size_t n;           /* scenes */
+    size_t next;        /* the next scene to take */
+    size_t finished;    /* scenes solved so far */
+    outcome **outcomes; /* per scene: NULL until finished (or out of memory) */
+    char *done;         /* per scene: finished */
+    pthread_mutex_t lock;
+    pthread_cond_t changed; /* a scene finished */
+} batch;
+
+static void *batch_worker(void *arg)
+{
+    batch *b = arg;
+    for (;;) {
+        pthread_mutex_lock(&b->lock);
+        size_t i = b->next < b->n ? b->next++ : b->n;
+        pthread_mutex_unlock(&b->lock);
+        if (i == b->n) return NULL;
+        outcome *oc = malloc(sizeof *oc);
+        if (oc) {
+            canopy_scene *scene = NULL;
+            canopy_solver *solver = NULL;
+            solve_scene(b->o, b->o->scenes[i], oc, &scene, &solver);
+            canopy_solver_free(solver);
+            canopy_scene_free(scene);
+        }
+        pthread_mutex_lock(&b->lock);
+        b->outcomes[i] = oc;
+        b->done[i] = 1;
+        b->finished++;
+        pthread_cond_signal(&b->changed);
+        pthread_mutex_unlock(&b->lock);
+    }
+}
+
+/* Parses --jobs: 1 ... BATCH_MAX_JOBS, or 0 or auto for the online CPUs.
+   Returns 0 or EXIT_USAGE after printing why. */
+static int parse_jobs(const char *text, long *jobs)
+{
+    *jobs = 1;
+    if (!text) return 0;
+    if (strcmp(text, "auto") == 0 || (parse_long(text, jobs) == 0 && *jobs == 0)) {
+        long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+        *jobs = cpus < 1 ? 1 : cpus > BATCH_MAX_JOBS ? BATCH_MAX_JOBS : cpus;
+        return 0;
+    }
+    if (parse_long(text, jobs) != 0 || *jobs < 1 || *jobs > BATCH_MAX_JOBS) {
+        errorf("--jobs '%s' must be a number of threads from 1 to %d, or 0 or auto (one per "
+               "online CPU)",
+               text, BATCH_MAX_JOBS);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* The exit status of a batch from those of its scenes (see usage_batch):
+   a failure of the tool (4, 5) before one of the study's input (2) before
+   one of a solve (3). */
+static int batch_exit(int worst, int rc)
+{
+    static const int order[] = {EXIT_OK, EXIT_SOLVE, EXIT_INPUT, EXIT_OTHER, EXIT_OUTPUT};
+    int a = 0, c = 0;
+    for (int k = 0; k < (int)(sizeof order / sizeof order[0]); k++) {
+        if (order[k] == worst) a = k;
+        if (order[k] == rc) c = k;
+    }
+    return order[a > c ? a : c];
+}
+
+static int run_batch(const options *o)
+{
+    long jobs;
+    int rc = parse_jobs(o->jobs, &jobs);
+    if (rc != 0) return rc;
+    size_t n = o->nscenes;
+    if ((size_t)jobs > n) jobs = (long)n;
+    batch b = {.o = o, .n = n};
+    b.outcomes = calloc(n, sizeof *b.outcomes);
+    b.done = calloc(n, 1);
+    pthread_t *threads = malloc((size_t)jobs * sizeof *threads);
+    output out;
+    if (!b.outcomes || !b.done || !threads) {
+        errorf("out of memory");
+        rc = EXIT_OTHER;
+    }
+    /* the output first: an unwritable --out fails before any solving */
+    if (rc == 0) rc = output_open(&out, o->out);
+    if (rc != 0) {
+        free(threads);
+        free(b.done);
+        free(b.outcomes);
+        return rc;
+    }
+    pthread_mutex_init(&b.lock, NULL);
+    pthread_cond_init(&b.changed, NULL);
+    long started = 0;
+    while (started < jobs && pthread_create(&threads[started], NULL, batch_worker, &b) == 0)
+        started++;
+    if (started == 0) batch_worker(&b); /* no thread to be had: solve them all here */
+    int show = !o->quiet && isatty(2), worst = EXIT_OK;
+    pthread_mutex_lock(&b.lock);
+    for (size_t w = 0; w < n; w++) {
+        while (!b.done[w]) {
+            if (show) fprintf(stderr, "\rbatch %zu/%zu", b.finished, n);
+            pthread_cond_wait(&b.changed, &b.lock);
+        }
+        outcome *oc = b.outcomes[w];
+        b.outcomes[w] = NULL;
+        if (show) fprintf(stderr, "\rbatch %zu/%zu", b.finished, n);
+        pthread_mutex_unlock(&b.lock);
+        int st = oc ? oc->status : CANOPY_ENOMEM;
+        const char *msg = oc ? oc->message : "";
+        json_object j = json_begin(out.fp, 1);
+        json_text(&j, "scene", o->scenes[w]);
+        if (oc)
+            json_outcome(&j, o, oc);
+        else
+            json_failure(&j, st, msg, NAN);
+        json_end(&j);
+        if (!out.tmp) fflush(out.fp); /* a reader of the pipe sees each line at once */
+        if (st < 0) {
+            if (show) fputc('\r', stderr);
+            errorf("%s: %s", o->scenes[w], message_or(msg, st));
+        }
+        worst = batch_exit(worst, exit_status(st));
+        free(oc);
+        pthread_mutex_lock(&b.lock);
+    }
+    pthread_mutex_unlock(&b.lock);
+    if (show && n > 0) fputc('\n', stderr);
+    for (long t = 0; t < started; t++)
+        pthread_join(threads[t], NULL);
+    pthread_cond_destroy(&b.changed);
+    pthread_mutex_destroy(&b.lock);
+    rc = output_commit(&out);
+    free(threads);
+    free(b.done);
+    free(b.outcomes);
+    return batch_exit(worst, rc);
+}
+
+/* ------------------------------------------------------------------------ */
 
 static const struct {
     const char *name;
@@ -1045,6 +1326,8 @@ static const struct {
      usage_sweep},
     {"reaction", OPT_SET | OPT_PRESSURES | OPT_OUT, run_reaction, usage_reaction},
     {"critical", OPT_SET | OPT_LOADS | OPT_JSON, run_critical, usage_critical},
+    {"batch", OPT_SCENES | OPT_SET | OPT_JOBS | OPT_OUT | OPT_VERIFY | OPT_QUIET, run_batch,
+     usage_batch},
 };
 
 static void print_help(const char *command_help)
@@ -1085,7 +1368,10 @@ int main(int argc, char **argv)
     options o = {0};
     o.command = command_table[k].name;
     o.sets = malloc((size_t)argc * sizeof *o.sets);
-    if (!o.sets) {
+    o.scenes = malloc((size_t)argc * sizeof *o.scenes);
+    if (!o.sets || !o.scenes) {
+        free(o.sets);
+        free(o.scenes);
         errorf("out of memory");
         return EXIT_OTHER;
     }
@@ -1097,5 +1383,6 @@ int main(int argc, char **argv)
         rc = command_table[k].run(&o);
     }
     free(o.sets);
+    free(o.scenes);
     return rc;
 }
