@@ -40,6 +40,14 @@ add_test(NAME cli_critical COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cri
   $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
 # -----------------------------------------------------------------------------
 
+# ---- batch: many scenes on several threads (issue #13) ----------------------
+add_test(NAME cli_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_batch.sh
+  $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
+if(CANOPY_SANITIZE)
+  set_property(TEST cli_batch APPEND PROPERTY ENVIRONMENT ${CANOPY_SAN_ENV})
+endif()
+# -----------------------------------------------------------------------------
+
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.sh
   $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
 if(CANOPY_SANITIZE)
