@@ -45,6 +45,12 @@ add_test(NAME cli_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_batch.
   $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
 if(CANOPY_SANITIZE)
   set_property(TEST cli_batch APPEND PROPERTY ENVIRONMENT ${CANOPY_SAN_ENV})
+else()
+  # Thread safety rests on the library having no mutable static state; the
+  # sanitizers add writable data of their own, so only plain builds check it.
+  add_test(NAME static_state COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/static_state.sh
+    $<TARGET_FILE:canopy_static>)
+  set_tests_properties(static_state PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 # -----------------------------------------------------------------------------
 
