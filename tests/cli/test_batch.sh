@@ -16,7 +16,8 @@ if [ $# -ne 2 ]; then
 fi
 canopy=$1
 root=$2
-limit=${CANOPY_TEST_TIMEOUT:-120}
+limit=${CANOPY_TEST_TIMEOUT:-120} # read by run (lib.sh)
+export limit
 
 # shellcheck source=lib.sh
 source "$(dirname "$0")/lib.sh"
@@ -152,8 +153,8 @@ run batch "$flat" "$work/missing.ini" "$work/invalid.ini" "$cone" --jobs 2
 l1=$(sed -n 1p "$work/stdout") l2=$(sed -n 2p "$work/stdout") l3=$(sed -n 3p "$work/stdout") l4=$(sed -n 4p "$work/stdout")
 if [ "$rc" -eq 2 ] && [ "$(wc -l <"$work/stdout")" -eq 4 ] &&
     [ "${l1#*\"status\": \"converged\"}" != "$l1" ] && [ "${l4#*\"status\": \"converged\"}" != "$l4" ] &&
-    [ "${l2#\{\"scene\": \"$work/missing.ini\", \"status\": \"io\", \"message\": \"*missing.ini}" != "$l2" ] &&
-    [ "${l3#\{\"scene\": \"$work/invalid.ini\", \"status\": \"invalid\", \"message\": \"*bogus_key}" != "$l3" ]; then
+    [ "${l2#\{\"scene\": \""$work"/missing.ini\", \"status\": \"io\", \"message\": \"*missing.ini}" != "$l2" ] &&
+    [ "${l3#\{\"scene\": \""$work"/invalid.ini\", \"status\": \"invalid\", \"message\": \"*bogus_key}" != "$l3" ]; then
     pass invalid_scenes_should_be_lines_with_status_and_message_and_exit_2
 else
     fail invalid_scenes_should_be_lines_with_status_and_message_and_exit_2 "rc=$rc out=$out"
@@ -173,7 +174,7 @@ fi
 run batch "$flat" "$work/noconv.ini" "$cone"
 l2=$(sed -n 2p "$work/stdout")
 if [ "$rc" -eq 3 ] && [ "$(grep -c '"status": "converged"' "$work/stdout")" -eq 2 ] &&
-    [ "${l2#\{\"scene\": \"$work/noconv.ini\", \"status\": \"noconv\", \"message\": \"}" != "$l2" ]; then
+    [ "${l2#\{\"scene\": \""$work"/noconv.ini\", \"status\": \"noconv\", \"message\": \"}" != "$l2" ]; then
     pass unsolved_scene_should_be_a_line_with_status_and_message_and_exit_3
 else
     fail unsolved_scene_should_be_a_line_with_status_and_message_and_exit_3 "rc=$rc out=$out"
