@@ -122,7 +122,8 @@ static const char usage_batch[] =
     "  --jobs N    solve on N threads (default 1; 0 or auto: one per online CPU)\n"
     "  --out FILE  write the lines to FILE instead of standard output\n"
     "  --verify    check every solution a posteriori, as solve --verify does\n"
-    "  --quiet     show no progress (shown only when standard error is a terminal)\n"
+    "  --quiet     show no progress (shown only when standard error is a terminal and\n"
+    "              the lines go elsewhere)\n"
     "  exit status: the first that applies of 4 (the output could not be written),\n"
     "  5 (out of memory), 2 (some scene was invalid input), 3 (some scene failed to\n"
     "  solve), 0\n";
@@ -1271,16 +1272,19 @@ static int run_batch(const options *o)
     while (started < jobs && pthread_create(&threads[started], NULL, batch_worker, &b) == 0)
         started++;
     if (started == 0) batch_worker(&b); /* no thread to be had: solve them all here */
-    int show = !o->quiet && isatty(2), worst = EXIT_OK;
+    /* progress on a terminal, unless the lines themselves go to it */
+    int show = !o->quiet && isatty(2) && (o->out || !isatty(1)), worst = EXIT_OK;
+    size_t shown = (size_t)-1; /* the count drawn last */
     pthread_mutex_lock(&b.lock);
     for (size_t w = 0; w < n; w++) {
         while (!b.done[w]) {
-            if (show) fprintf(stderr, "\rbatch %zu/%zu", b.finished, n);
+            if (show && b.finished != shown)
+                fprintf(stderr, "\rbatch %zu/%zu", shown = b.finished, n);
             pthread_cond_wait(&b.changed, &b.lock);
         }
         outcome *oc = b.outcomes[w];
         b.outcomes[w] = NULL;
-        if (show) fprintf(stderr, "\rbatch %zu/%zu", b.finished, n);
+        if (show && b.finished != shown) fprintf(stderr, "\rbatch %zu/%zu", shown = b.finished, n);
         pthread_mutex_unlock(&b.lock);
         int st = oc ? oc->status : CANOPY_ENOMEM;
         const char *msg = oc ? oc->message : "";
@@ -1293,15 +1297,16 @@ static int run_batch(const options *o)
         json_end(&j);
         if (!out.tmp) fflush(out.fp); /* a reader of the pipe sees each line at once */
         if (st < 0) {
-            if (show) fputc('\r', stderr);
+            if (show) fputc('\r', stderr); /* over the progress line */
             errorf("%s: %s", o->scenes[w], message_or(msg, st));
+            shown = (size_t)-1;
         }
         worst = batch_exit(worst, exit_status(st));
         free(oc);
         pthread_mutex_lock(&b.lock);
     }
     pthread_mutex_unlock(&b.lock);
-    if (show && n > 0) fputc('\n', stderr);
+    if (show) fprintf(stderr, "\rbatch %zu/%zu\n", n, n);
     for (long t = 0; t < started; t++)
         pthread_join(threads[t], NULL);
     pthread_cond_destroy(&b.changed);
