@@ -70,7 +70,10 @@ const char *canopy_status_word(int status)
 
 double cpu_seconds_now(void)
 {
+#ifdef CLOCK_THREAD_CPUTIME_ID
     struct timespec t;
-    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return (double)clock() / CLOCKS_PER_SEC;
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+        return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+#endif
+    return (double)clock() / CLOCKS_PER_SEC;
 }

@@ -137,7 +137,7 @@ r = json.load(sys.stdin)
 keys = ["status", "load", "pressure", "lambda_theta0", "reaction", "wrinkle_zones",
         "wrinkle_fraction", "max_Ns", "max_Ntheta", "max_lambda_s", "max_lambda_theta",
         "top_height", "meridian_length", "newton_iterations", "rhs_evaluations", "ode_steps",
-        "shots", "residual_norm", "cpu_seconds", "min_wrinkle_margin"]
+        "shots", "residual_norm", "cpu_seconds", "min_wrinkle_margin", "setup_seconds"]
 missing = [k for k in keys if k not in r]
 assert not missing, "missing keys %s" % missing
 assert r["status"] == "converged", r["status"]
