@@ -118,7 +118,7 @@ static double speed(const geometry *g, double t)
 {
     double zt, rt;
     geometry_eval(g, t, NULL, NULL, &zt, &rt, NULL, NULL);
-    return hypot(zt, rt);
+    return sqrt(zt * zt + rt * rt); /* a regular curve: |x'| neither overflows nor vanishes */
 }
 
 static double gauss(const geometry *g, double a, double b)
@@ -179,29 +179,49 @@ double geometry_t_of_s(const geometry *g, double s)
     return t;
 }
 
+/* 5-point Gauss-Legendre nodes and weights on [-1, 1], enough for the short
+   intervals between the nodes of t(s) (exact for degree 9 in t). */
+static const double g5_x[3] = {0.0, 0.5384693101056831, 0.9061798459386640};
+static const double g5_w[3] = {0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+
+static double gauss5(const geometry *g, double a, double b)
+{
+    double m = 0.5 * (a + b), h = 0.5 * (b - a), sum = g5_w[0] * speed(g, m);
+    for (int k = 1; k < 3; k++)
+        sum += g5_w[k] * (speed(g, m - h * g5_x[k]) + speed(g, m + h * g5_x[k]));
+    return sum * h;
+}
+
 /* Tabulates t(s) and dt/ds = 1/|x'(t)| at uniform s: marching node to node,
-   each t found by Newton on the local arclength integral. */
+   each t found by Newton on the local arclength integral, from the guess of
+   the cubic Hermite interpolant of the two previous nodes extrapolated one
+   interval (error O(h^4)). Newton converges quadratically, and the speed
+   varies little over an interval: once a correction is below NEWTON_DONE of
+   the interval, the next one would be below round-off, so that correction is
+   the last (one, as a rule). */
+#define NEWTON_DONE 1e-6
 static int build_t_of_s(geometry *g)
 {
     g->ns = T_NODES;
-    g->ts = malloc(g->ns * sizeof(double));
-    g->dts = malloc(g->ns * sizeof(double));
-    if (!g->ts || !g->dts) return CANOPY_ENOMEM;
-    double h = g->S / (double)(g->ns - 1), t = g->t0;
-    g->ts[0] = t;
+    double *ts = g->ts = malloc(g->ns * sizeof(double));
+    double *dts = g->dts = malloc(g->ns * sizeof(double));
+    if (!ts || !dts) return CANOPY_ENOMEM;
+    double h = g->S / (double)(g->ns - 1);
+    ts[0] = g->t0;
+    dts[0] = 1.0 / speed(g, g->t0);
     for (size_t i = 1; i + 1 < g->ns; i++) {
-        double ta = g->ts[i - 1];
-        t = ta + h / speed(g, ta);
+        double ta = ts[i - 1], t = ta + h * dts[i - 1];
+        if (i >= 2) t = 5.0 * ts[i - 2] - 4.0 * ta + 2.0 * h * (dts[i - 2] + 2.0 * dts[i - 1]);
         for (int it = 0; it < 30; it++) {
-            double dt = (gauss(g, ta, t) - h) / speed(g, t);
+            double dt = (gauss5(g, ta, t) - h) / speed(g, t);
             t -= dt;
-            if (fabs(dt) < 1e-16 * (1.0 + fabs(t))) break;
+            if (fabs(dt) <= NEWTON_DONE * (t - ta)) break;
         }
-        g->ts[i] = t;
+        ts[i] = t;
+        dts[i] = 1.0 / speed(g, t);
     }
-    g->ts[g->ns - 1] = g->t1;
-    for (size_t i = 0; i < g->ns; i++)
-        g->dts[i] = 1.0 / speed(g, g->ts[i]);
+    ts[g->ns - 1] = g->t1;
+    dts[g->ns - 1] = 1.0 / speed(g, g->t1);
     return CANOPY_SUCCESS;
 }
 
