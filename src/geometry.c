@@ -206,7 +206,8 @@ static int build_t_of_s(geometry *g)
     double *ts = g->ts = malloc(g->ns * sizeof(double));
     double *dts = g->dts = malloc(g->ns * sizeof(double));
     if (!ts || !dts) return CANOPY_ENOMEM;
-    double h = g->S / (double)(g->ns - 1);
+    double h = g->hs = g->S / (double)(g->ns - 1);
+    g->inv_hs = 1.0 / h;
     ts[0] = g->t0;
     dts[0] = 1.0 / speed(g, g->t0);
     for (size_t i = 1; i + 1 < g->ns; i++) {
@@ -228,14 +229,15 @@ static int build_t_of_s(geometry *g)
 double geometry_t_at(const geometry *g, double s)
 {
     if (g->type == SHAPE_POLYLINE) return fmin(fmax(s, 0.0), g->S);
-    double h = g->S / (double)(g->ns - 1), x = s / h;
+    double x = s * g->inv_hs;
     if (x <= 0.0) return g->t0;
     if (x >= (double)(g->ns - 1)) return g->t1;
     size_t i = (size_t)x;
     if (i >= g->ns - 1) i = g->ns - 2;
-    double u = x - (double)i, u2 = u * u, u3 = u2 * u;
-    return (2 * u3 - 3 * u2 + 1) * g->ts[i] + (u3 - 2 * u2 + u) * h * g->dts[i] +
-           (-2 * u3 + 3 * u2) * g->ts[i + 1] + (u3 - u2) * h * g->dts[i + 1];
+    /* the cubic Hermite interpolant in powers of u, evaluated by Horner */
+    double u = x - (double)i, t0 = g->ts[i], dt = g->ts[i + 1] - t0;
+    double a = g->hs * g->dts[i], b = g->hs * g->dts[i + 1];
+    return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
 }
 
 static int is_knot_shape(int type)

@@ -27,8 +27,10 @@ typedef struct {
     size_t ncorners;
     double *corner_s;
     double S; /* total undeformed arclength */
-    /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes */
+    /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes
+       hs apart: the values ts and the slopes dts = dt/ds */
     size_t ns;
+    double hs, inv_hs;
     double *ts, *dts;
     double rE; /* r at the top E (0 for an apex) */
 } geometry;

@@ -66,7 +66,7 @@ int meridian_point(const meridian *m, double s, const double *y, int zone, point
 {
     double d[4], ls_t, Nt_t, zt, rt;
     geometry_eval(m->geo, geometry_t_at(m->geo, s), &pv->z, &pv->r, &zt, &rt, NULL, NULL);
-    pv->r_s = rt / hypot(zt, rt);
+    pv->r_s = rt / sqrt(zt * zt + rt * rt); /* |x'| of a regular curve: no overflow */
     if (pv->r > 0.0) {
         pv->Ns = y[Y_F] / pv->r;
         pv->lt = y[Y_RB] / pv->r;
