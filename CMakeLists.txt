@@ -47,6 +47,12 @@ set(CANOPY_SOURCES
   src/meridian.c src/newton.c src/bc.c src/apex.c src/solution.c src/shooting.c src/continuation.c
   src/solver.c src/results.c src/march.c src/critical.c src/vector.c
   src/verify.c)
+# CVODE's cost is its vector operations on 4 or 16 numbers (src/vector.c): GCC's
+# -O2 cost model leaves their loops scalar; its -O3 model vectorizes them with
+# run-time alias checks, the same results to the bit and ~15 % less time a shot.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/vector.c PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
+endif()
 
 function(canopy_library name type)
   add_library(${name} ${type} ${CANOPY_SOURCES})
