@@ -98,14 +98,22 @@ static int builtin_shape(double t, double x[2], double dx[2], double ddx[2], con
     return 0;
 }
 
+/* The curve at t: the user's (NAN where it leaves a value unset) or a built-in one. */
+static void shape_at(const geometry *g, double t, double x[2], double dx[2], double ddx[2])
+{
+    if (g->type == SHAPE_USER) {
+        x[0] = x[1] = dx[0] = dx[1] = ddx[0] = ddx[1] = NAN;
+        g->fn(t, x, dx, ddx, g->user);
+    } else {
+        builtin_shape(t, x, dx, ddx, g);
+    }
+}
+
 void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
                    double *ztt, double *rtt)
 {
-    double x[2] = {NAN, NAN}, dx[2] = {NAN, NAN}, ddx[2] = {NAN, NAN};
-    if (g->type == SHAPE_USER)
-        g->fn(t, x, dx, ddx, g->user);
-    else
-        builtin_shape(t, x, dx, ddx, g);
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
     if (z) *z = x[0];
     if (r) *r = x[1];
     if (zt) *zt = dx[0];
@@ -114,10 +122,18 @@ void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt
     if (rtt) *rtt = ddx[1];
 }
 
+double geometry_r(const geometry *g, double t)
+{
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
+    return x[1];
+}
+
 static double speed(const geometry *g, double t)
 {
-    double zt, rt;
-    geometry_eval(g, t, NULL, NULL, &zt, &rt, NULL, NULL);
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
+    double zt = dx[0], rt = dx[1];
     return sqrt(zt * zt + rt * rt); /* a regular curve: |x'| neither overflows nor vanishes */
 }
 

@@ -43,6 +43,10 @@ void geometry_free(geometry *g);
 void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
                    double *ztt, double *rtt);
 
+/* r(t) alone (the right-hand side's one use of the meridian): the same value
+   as geometry_eval's, cheaper. */
+double geometry_r(const geometry *g, double t);
+
 /* Arclength from t0 to t. */
 double geometry_arclength(const geometry *g, double t);
 

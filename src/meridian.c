@@ -98,10 +98,11 @@ int meridian_zone_of(const meridian *m, double s, const double *y)
 static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
 {
     meridian *m = user;
-    const double *y = N_VGetArrayPointer(yv);
-    double *f = N_VGetArrayPointer(ydot);
-    double r;
-    geometry_eval(m->geo, geometry_t_at(m->geo, s), NULL, &r, NULL, NULL, NULL, NULL);
+    /* the vectors are serial (vector_new): their data directly, not through
+       the (unoptimised, in Debian) N_VGetArrayPointer */
+    const double *y = NV_DATA_S(yv);
+    double *f = NV_DATA_S(ydot);
+    double r = geometry_r(m->geo, geometry_t_at(m->geo, s));
     double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F];
     if (!(r > 0.0) || !(F > 0.0)) return 1; /* recoverable: CVODE cuts the step */
     double Ns = F / r, lt = rb / r, ls, Nt, d[4];
@@ -161,7 +162,7 @@ static double margin_slope(const point_values *pv, const double *y)
 static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
 {
     meridian *m = user;
-    const double *y = N_VGetArrayPointer(yv);
+    const double *y = NV_DATA_S(yv);
     point_values pv;
     g[ROOT_AXIS] = y[Y_RB];
     g[ROOT_SLACK] = y[Y_F];
