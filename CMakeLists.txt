@@ -5,6 +5,7 @@ option(CANOPY_BUILD_TESTS "Build the Check test suite" ON)
 option(CANOPY_BUILD_BENCH "Build the benchmarks" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANOPY_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+option(CANOPY_STATIC_CLI "Link the canopy program statically against SUNDIALS and inih" OFF)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -73,7 +74,26 @@ add_library(canopy::canopy ALIAS canopy)
 add_executable(canopy_cli src/cli.c)
 set_target_properties(canopy_cli PROPERTIES OUTPUT_NAME canopy)
 target_compile_options(canopy_cli PRIVATE ${CANOPY_WARNINGS})
-target_link_libraries(canopy_cli PRIVATE canopy m)
+if(CANOPY_STATIC_CLI)
+  # Loading the shared libraries is about 1 ms of a ~5 ms solve; Debian ships
+  # the static archives too (libsundials-dev, libinih-dev).
+  set(CANOPY_SUNDIALS_STATIC)
+  foreach(lib ${CANOPY_SUNDIALS_LIBS})
+    string(REGEX REPLACE "_shared$" "" lib ${lib})
+    if(NOT TARGET ${lib}_static)
+      message(FATAL_ERROR "CANOPY_STATIC_CLI: ${lib}_static not found")
+    endif()
+    list(APPEND CANOPY_SUNDIALS_STATIC ${lib}_static)
+  endforeach()
+  find_library(CANOPY_INIH_STATIC NAMES libinih.a REQUIRED)
+  # the static library's own (shared) SUNDIALS dependencies follow on the link
+  # line; with nothing left to resolve, --as-needed keeps them out
+  target_link_libraries(canopy_cli PRIVATE canopy_static ${CANOPY_SUNDIALS_STATIC}
+    ${CANOPY_INIH_STATIC} m)
+  target_link_options(canopy_cli PRIVATE LINKER:--as-needed)
+else()
+  target_link_libraries(canopy_cli PRIVATE canopy m)
+endif()
 
 if(CANOPY_BUILD_TESTS)
   enable_testing()
