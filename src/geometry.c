@@ -98,14 +98,22 @@ static int builtin_shape(double t, double x[2], double dx[2], double ddx[2], con
     return 0;
 }
 
+/* The curve at t: the user's (NAN where it leaves a value unset) or a built-in one. */
+static void shape_at(const geometry *g, double t, double x[2], double dx[2], double ddx[2])
+{
+    if (g->type == SHAPE_USER) {
+        x[0] = x[1] = dx[0] = dx[1] = ddx[0] = ddx[1] = NAN;
+        g->fn(t, x, dx, ddx, g->user);
+    } else {
+        builtin_shape(t, x, dx, ddx, g);
+    }
+}
+
 void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
                    double *ztt, double *rtt)
 {
-    double x[2] = {NAN, NAN}, dx[2] = {NAN, NAN}, ddx[2] = {NAN, NAN};
-    if (g->type == SHAPE_USER)
-        g->fn(t, x, dx, ddx, g->user);
-    else
-        builtin_shape(t, x, dx, ddx, g);
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
     if (z) *z = x[0];
     if (r) *r = x[1];
     if (zt) *zt = dx[0];
@@ -114,11 +122,19 @@ void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt
     if (rtt) *rtt = ddx[1];
 }
 
+double geometry_r(const geometry *g, double t)
+{
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
+    return x[1];
+}
+
 static double speed(const geometry *g, double t)
 {
-    double zt, rt;
-    geometry_eval(g, t, NULL, NULL, &zt, &rt, NULL, NULL);
-    return hypot(zt, rt);
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
+    double zt = dx[0], rt = dx[1];
+    return sqrt(zt * zt + rt * rt); /* a regular curve: |x'| neither overflows nor vanishes */
 }
 
 static double gauss(const geometry *g, double a, double b)
@@ -179,43 +195,65 @@ double geometry_t_of_s(const geometry *g, double s)
     return t;
 }
 
+/* 5-point Gauss-Legendre nodes and weights on [-1, 1], enough for the short
+   intervals between the nodes of t(s) (exact for degree 9 in t). */
+static const double g5_x[3] = {0.0, 0.5384693101056831, 0.9061798459386640};
+static const double g5_w[3] = {0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+
+static double gauss5(const geometry *g, double a, double b)
+{
+    double m = 0.5 * (a + b), h = 0.5 * (b - a), sum = g5_w[0] * speed(g, m);
+    for (int k = 1; k < 3; k++)
+        sum += g5_w[k] * (speed(g, m - h * g5_x[k]) + speed(g, m + h * g5_x[k]));
+    return sum * h;
+}
+
 /* Tabulates t(s) and dt/ds = 1/|x'(t)| at uniform s: marching node to node,
-   each t found by Newton on the local arclength integral. */
+   each t found by Newton on the local arclength integral, from the guess of
+   the cubic Hermite interpolant of the two previous nodes extrapolated one
+   interval (error O(h^4)). Newton converges quadratically, and the speed
+   varies little over an interval: once a correction is below NEWTON_DONE of
+   the interval, the next one would be below round-off, so that correction is
+   the last (one, as a rule). */
+#define NEWTON_DONE 1e-6
 static int build_t_of_s(geometry *g)
 {
     g->ns = T_NODES;
-    g->ts = malloc(g->ns * sizeof(double));
-    g->dts = malloc(g->ns * sizeof(double));
-    if (!g->ts || !g->dts) return CANOPY_ENOMEM;
-    double h = g->S / (double)(g->ns - 1), t = g->t0;
-    g->ts[0] = t;
+    double *ts = g->ts = malloc(g->ns * sizeof(double));
+    double *dts = g->dts = malloc(g->ns * sizeof(double));
+    if (!ts || !dts) return CANOPY_ENOMEM;
+    double h = g->hs = g->S / (double)(g->ns - 1);
+    g->inv_hs = 1.0 / h;
+    ts[0] = g->t0;
+    dts[0] = 1.0 / speed(g, g->t0);
     for (size_t i = 1; i + 1 < g->ns; i++) {
-        double ta = g->ts[i - 1];
-        t = ta + h / speed(g, ta);
+        double ta = ts[i - 1], t = ta + h * dts[i - 1];
+        if (i >= 2) t = 5.0 * ts[i - 2] - 4.0 * ta + 2.0 * h * (dts[i - 2] + 2.0 * dts[i - 1]);
         for (int it = 0; it < 30; it++) {
-            double dt = (gauss(g, ta, t) - h) / speed(g, t);
+            double dt = (gauss5(g, ta, t) - h) / speed(g, t);
             t -= dt;
-            if (fabs(dt) < 1e-16 * (1.0 + fabs(t))) break;
+            if (fabs(dt) <= NEWTON_DONE * (t - ta)) break;
         }
-        g->ts[i] = t;
+        ts[i] = t;
+        dts[i] = 1.0 / speed(g, t);
     }
-    g->ts[g->ns - 1] = g->t1;
-    for (size_t i = 0; i < g->ns; i++)
-        g->dts[i] = 1.0 / speed(g, g->ts[i]);
+    ts[g->ns - 1] = g->t1;
+    dts[g->ns - 1] = 1.0 / speed(g, g->t1);
     return CANOPY_SUCCESS;
 }
 
 double geometry_t_at(const geometry *g, double s)
 {
     if (g->type == SHAPE_POLYLINE) return fmin(fmax(s, 0.0), g->S);
-    double h = g->S / (double)(g->ns - 1), x = s / h;
+    double x = s * g->inv_hs;
     if (x <= 0.0) return g->t0;
     if (x >= (double)(g->ns - 1)) return g->t1;
     size_t i = (size_t)x;
     if (i >= g->ns - 1) i = g->ns - 2;
-    double u = x - (double)i, u2 = u * u, u3 = u2 * u;
-    return (2 * u3 - 3 * u2 + 1) * g->ts[i] + (u3 - 2 * u2 + u) * h * g->dts[i] +
-           (-2 * u3 + 3 * u2) * g->ts[i + 1] + (u3 - u2) * h * g->dts[i + 1];
+    /* the cubic Hermite interpolant in powers of u, evaluated by Horner */
+    double u = x - (double)i, t0 = g->ts[i], dt = g->ts[i + 1] - t0;
+    double a = g->hs * g->dts[i], b = g->hs * g->dts[i + 1];
+    return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
 }
 
 static int is_knot_shape(int type)

@@ -27,8 +27,10 @@ typedef struct {
     size_t ncorners;
     double *corner_s;
     double S; /* total undeformed arclength */
-    /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes */
+    /* t(s) as a piecewise cubic Hermite interpolant on ns uniform s-nodes
+       hs apart: the values ts and the slopes dts = dt/ds */
     size_t ns;
+    double hs, inv_hs;
     double *ts, *dts;
     double rE; /* r at the top E (0 for an apex) */
 } geometry;
@@ -40,6 +42,10 @@ void geometry_free(geometry *g);
 /* Position and first/second derivatives in t. Any pointer may be NULL. */
 void geometry_eval(const geometry *g, double t, double *z, double *r, double *zt, double *rt,
                    double *ztt, double *rtt);
+
+/* r(t) alone (the right-hand side's one use of the meridian): the same value
+   as geometry_eval's, cheaper. */
+double geometry_r(const geometry *g, double t);
 
 /* Arclength from t0 to t. */
 double geometry_arclength(const geometry *g, double t);
