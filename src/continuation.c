@@ -301,6 +301,16 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
     return st;
 }
 
+/* Whether single shooting with d residual / d log lambda_theta0 = slope is
+   hopeless: neighbouring doubles of lambda_theta0 change the ring residual
+   by slope * DBL_EPSILON, and near the stall tolerance Newton cannot
+   converge (within COLD_MARGIN of it, it mostly fails, on long trajectories
+   that wander before they break down). */
+static int unresolvable(const canopy_solver *S, double slope)
+{
+    return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->set.stall_ftol;
+}
+
 /* A sample of the ring residual on the scan of bracket. */
 typedef struct {
     double x, f;
@@ -410,6 +420,10 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
         double fm = flip ? -linear(&m) : linear(&m);
         bx = m.broken;
         if (!bx && fabs(fm) < BRACKET_RESIDUAL) break;
+        /* a cold start that single shooting cannot resolve (cold_at): the
+           slope across a bracket between genuine trajectories is already
+           too steep */
+        if (p0 == 0.0 && !blo && !bhi && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
         int now = fm < 0.0 ? -1 : 1;
         repeats = now == side && repeats < 2 ? repeats + 1 : 0;
         if (now < 0) {
@@ -432,11 +446,7 @@ static int cold_at(canopy_solver *S, double P)
     double lt0, slope;
     int st = continuation_bracket(S, P, 0.0, &lt0, &slope);
     if (st != CANOPY_SUCCESS) return st;
-    /* neighbouring doubles of lambda_theta0 change the ring residual by
-       slope * DBL_EPSILON: near the stall tolerance Newton cannot converge
-       (and within COLD_MARGIN of it mostly fails, on long trajectories that
-       wander before they break down) */
-    if (fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->set.stall_ftol)
+    if (unresolvable(S, slope))
         return set_error(S->errmsg, CANOPY_ENOCONV,
                          "single shooting cannot resolve the ring condition (d residual / d log "
                          "lambda_theta0 = %.2g)",
