@@ -542,11 +542,7 @@ int march_solve(canopy_solver *S, double P, canopy_result *res)
     shot_out o;
     st = rE == 0.0 ? outer_apex(S, P, p, lt, step, &lt0, &p0, &o, &iters)
                    : outer_hole(S, P, p, lt, step, &lt0, &p0, &o, &iters);
-    if (st != CANOPY_SUCCESS) {
-        char msg[ERRMSG_LEN];
-        snprintf(msg, sizeof msg, "%s", S->errmsg);
-        return set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
-    }
+    if (st != CANOPY_SUCCESS) return st; /* canopy_solve names the load */
     ms->have = 0;
     shot(S, P, lt0, p0, 1, &o);
     if (o.outcome != SHOT_OK)

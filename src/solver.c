@@ -489,7 +489,11 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     int st;
     if (S->set.method == METHOD_MARCH) {
         st = march_solve(S, Ps, res);
-        if (st == CANOPY_SUCCESS) {
+        if (st != CANOPY_SUCCESS) {
+            char msg[ERRMSG_LEN];
+            snprintf(msg, sizeof msg, "%s", S->errmsg);
+            set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
+        } else {
             march_max_rbar(S, res);
             unscale_result(S, res);
             res->load = P;
