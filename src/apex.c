@@ -40,10 +40,10 @@ static int apex_stress(const material *m, double la, double *N, double *dN)
 int apex_state(const canopy_solver *S, double la, double p0, double s, double *y, double *dla,
                double *dp)
 {
-    double N, dN, r, fE = pressure_shape(&S->pr, 1.0);
-    if (!(la > 0.0) || apex_stress(&S->mat, la, &N, &dN) != 0 || !(N > 0.0) || !(p0 > 0.0))
+    double N, dN, r, fE = pressure_shape(&S->model.pr, 1.0);
+    if (!(la > 0.0) || apex_stress(&S->model.mat, la, &N, &dN) != 0 || !(N > 0.0) || !(p0 > 0.0))
         return -1;
-    geometry_eval(&S->geo, geometry_t_at(&S->geo, s), NULL, &r, NULL, NULL, NULL, NULL);
+    geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, s), NULL, &r, NULL, NULL, NULL, NULL);
     double pa = p0 * fE, kappa = pa * la / (2.0 * N), rb = la * r, x = kappa * rb;
     if (!(x < 1.0)) return -1;
     y[Y_RB] = rb;
@@ -68,26 +68,26 @@ int apex_state(const canopy_solver *S, double la, double p0, double s, double *y
 int apex_values(const canopy_solver *S, double la, double p0, double *N, double *kappa)
 {
     double dN;
-    if (apex_stress(&S->mat, la, N, &dN) != 0 || !(*N > 0.0)) return -1;
-    *kappa = p0 * pressure_shape(&S->pr, 1.0) * la / (2.0 * *N);
+    if (apex_stress(&S->model.mat, la, N, &dN) != 0 || !(*N > 0.0)) return -1;
+    *kappa = p0 * pressure_shape(&S->model.pr, 1.0) * la / (2.0 * *N);
     return 0;
 }
 
 double apex_handover(const canopy_solver *S, double la, double p0)
 {
     double N, kappa, eta;
-    if (apex_values(S, la, p0, &N, &kappa) != 0) return 0.5 * S->geo.S;
+    if (apex_values(S, la, p0, &N, &kappa) != 0) return 0.5 * S->model.geo.S;
     /* phibar = asin(kappa la r(S - eta)) = eps: fixed point on eta */
-    double target = sin(S->set.apex_eps_phi) / (kappa * la);
+    double target = sin(S->model.set.apex_eps_phi) / (kappa * la);
     eta = target;
     for (int it = 0; it < 20; it++) {
         double r;
-        if (eta > 0.5 * S->geo.S) eta = 0.5 * S->geo.S;
-        geometry_eval(&S->geo, geometry_t_at(&S->geo, S->geo.S - eta), NULL, &r, NULL, NULL, NULL,
-                      NULL);
+        if (eta > 0.5 * S->model.geo.S) eta = 0.5 * S->model.geo.S;
+        geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, S->model.geo.S - eta), NULL, &r,
+                      NULL, NULL, NULL, NULL);
         eta *= target / r;
     }
-    return S->geo.S - fmin(eta, 0.5 * S->geo.S);
+    return S->model.geo.S - fmin(eta, 0.5 * S->model.geo.S);
 }
 
 /* The cap between E and Q of the solution (la, p0) handing over at sQ, as
@@ -99,10 +99,11 @@ int apex_sample_cap(const canopy_solver *S, double la, double p0, double sQ, con
     double N, kappa, yQ[NY], y[NY];
     if (apex_values(S, la, p0, &N, &kappa) != 0 || apex_state(S, la, p0, sQ, yQ, NULL, NULL) != 0)
         return CANOPY_EINTEGRATE;
-    meridian_set_apex(S->mer, N, la);
+    meridian_set_apex(S->model.mer, N, la);
     for (size_t i = 0; i < n; i++) {
         double r;
-        geometry_eval(&S->geo, geometry_t_at(&S->geo, sout[i]), NULL, &r, NULL, NULL, NULL, NULL);
+        geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, sout[i]), NULL, &r, NULL, NULL,
+                      NULL, NULL);
         y[Y_RB] = la * r;
         y[Y_PHB] = asin(fmin(kappa * y[Y_RB], 1.0));
         y[Y_F] = N * r;

@@ -26,7 +26,7 @@
 
 int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double *dy0)
 {
-    double L = S->L, rb0 = S->r0 * lt0;
+    double L = S->model.L, rb0 = S->model.r0 * lt0;
     if (!(rb0 > 0.0) || !(rb0 < L)) return -1;
     double beta = asin(rb0 / L), cb = cos(beta);
     y0[Y_RB] = rb0;
@@ -34,8 +34,8 @@ int skirt_state(const canopy_solver *S, double P, double lt0, double *y0, double
     y0[Y_PHB] = beta + M_PI / 2.0;
     y0[Y_F] = P / (2.0 * M_PI * cb);
     if (dy0) {
-        double dbeta = S->r0 / (L * cb);
-        dy0[0] = S->r0;
+        double dbeta = S->model.r0 / (L * cb);
+        dy0[0] = S->model.r0;
         dy0[1] = dbeta;
         dy0[2] = P / (2.0 * M_PI) * sin(beta) / (cb * cb) * dbeta;
     }
@@ -55,7 +55,7 @@ int bc_start_state(const canopy_solver *S, int start, double P, const double *u0
         return 0;
     case BC_RING:
         if (!(u0[0] > 0.0)) return -1;
-        y0[Y_RB] = S->geo.rE, y0[Y_ZB] = 0.0, y0[Y_PHB] = 0.0, y0[Y_F] = u0[0];
+        y0[Y_RB] = S->model.geo.rE, y0[Y_ZB] = 0.0, y0[Y_PHB] = 0.0, y0[Y_F] = u0[0];
         dd[2] = 1.0;
         return 0;
     default:
@@ -68,7 +68,7 @@ void bc_end_residuals(const canopy_solver *S, const solution *sol, double P, con
 {
     double rb = y[Y_RB], phb = y[Y_PHB], F = y[Y_F], sn = sin(phb), cs = cos(phb);
     if (sol->start == BC_SKIRT) {
-        double rE = S->geo.rE;
+        double rE = S->model.geo.rE;
         f[0] = rb / rE - 1.0;
         f[1] = sn;
         for (int j = 0; jac && j < ncol; j++) {
@@ -78,7 +78,7 @@ void bc_end_residuals(const canopy_solver *S, const solution *sol, double P, con
         if (dfdP) dfdP[0] = dfdP[1] = 0.0;
         return;
     }
-    double L = S->L, k = 2.0 * M_PI / P;
+    double L = S->model.L, k = 2.0 * M_PI / P;
     f[0] = (rb + L * cs) / L;
     f[1] = k * F * sn - 1.0;
     for (int j = 0; jac && j < ncol; j++) {

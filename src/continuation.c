@@ -107,8 +107,8 @@ void history_free(history *h)
    solver.max_iterations. */
 static int step_iterations(const canopy_solver *S)
 {
-    return S->set.step_iterations < S->set.max_iterations ? S->set.step_iterations
-                                                          : S->set.max_iterations;
+    return S->model.set.step_iterations < S->model.set.max_iterations ? S->model.set.step_iterations
+                                                                      : S->model.set.max_iterations;
 }
 
 /* ---- the held solution ------------------------------------------------------- */
@@ -126,13 +126,13 @@ static int tangent_room(history *h, int N)
    previous one of the predictor. */
 static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, double max_sens)
 {
-    history *h = S->hist;
+    history *h = S->held.hist;
     int N = solution_unknowns(sol->nseg), iters = 0;
     double *t = malloc((size_t)N * sizeof *t);
     if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    int st = shoot_solve(S, S->sh, sol, -1, max_iters, t, &iters, S->errmsg);
-    S->newton_iterations += iters;
-    if (st == CANOPY_SUCCESS && shoot_sensitivity(S->sh) > max_sens) {
+    int st = shoot_solve(S, S->held.sh, sol, -1, max_iters, t, &iters, S->errmsg);
+    S->held.newton_iterations += iters;
+    if (st == CANOPY_SUCCESS && shoot_sensitivity(S->held.sh) > max_sens) {
         free(t);
         return set_error(S->errmsg, CANOPY_ENOCONV, "single shooting too ill-conditioned");
     }
@@ -143,12 +143,12 @@ static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, dou
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     if (st == CANOPY_SUCCESS) {
-        if (S->have_solution && S->sol.nseg == sol->nseg && S->sol.P != sol->P) {
+        if (S->held.have_solution && S->held.sol.nseg == sol->nseg && S->held.sol.P != sol->P) {
             solution tmp = h->prev;
-            h->prev = S->sol;
-            S->sol = tmp;
+            h->prev = S->held.sol;
+            S->held.sol = tmp;
         }
-        if (solution_copy(&S->sol, sol) != 0) {
+        if (solution_copy(&S->held.sol, sol) != 0) {
             free(t);
             return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         }
@@ -157,7 +157,7 @@ static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, dou
         h->have_tangent = 1;
         for (int i = 0; i < N; i++)
             if (!isfinite(t[i])) h->have_tangent = 0;
-        S->have_solution = 1;
+        S->held.have_solution = 1;
     }
     free(t);
     return st < 0 ? st : iters;
@@ -171,8 +171,8 @@ static int solve_and_hold(canopy_solver *S, solution *sol, int max_iters)
 /* The guess at load P from the held solution (see the head of the file). */
 static void predict(const canopy_solver *S, double P, solution *out)
 {
-    const history *hh = S->hist;
-    const solution *sol = &S->sol, *pv = &hh->prev;
+    const history *hh = S->held.hist;
+    const solution *sol = &S->held.sol, *pv = &hh->prev;
     const int N = solution_unknowns(sol->nseg);
     double x = log(P), x0 = log(sol->P), h = x - x0;
     int have_prev = pv->nseg == sol->nseg && pv->P > 0.0;
@@ -202,18 +202,19 @@ static void predict(const canopy_solver *S, double P, solution *out)
    where the growth allows. */
 static int adapt(canopy_solver *S, int may_merge, int split)
 {
-    history *h = S->hist;
-    solution *sol = &S->sol;
-    if (S->set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
+    history *h = S->held.hist;
+    solution *sol = &S->held.sol;
+    if (S->model.set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
     double worst, total = shoot_growth(S, sol, &worst);
     int want = shoot_segments_for(S, total, h->budget);
-    if (split && S->set.nodes == 0) {
+    if (split && S->model.set.nodes == 0) {
         /* a step failed on this layout: at least twice the segments */
         if (want < 2 * sol->nseg) want = sol->nseg == 1 ? 4 : 2 * sol->nseg;
-    } else if (S->set.nodes > 0) {
-        if (sol->nseg == S->set.nodes) return CANOPY_SUCCESS;
+    } else if (S->model.set.nodes > 0) {
+        if (sol->nseg == S->model.set.nodes) return CANOPY_SUCCESS;
     } else if (sol->nseg == 1) {
-        if (S->set.method != METHOD_MULTIPLE && shoot_sensitivity(S->sh) <= SENS_MULTIPLE)
+        if (S->model.set.method != METHOD_MULTIPLE &&
+            shoot_sensitivity(S->held.sh) <= SENS_MULTIPLE)
             return CANOPY_SUCCESS;
         if (want < 4) want = 4;
     } else {
@@ -243,22 +244,22 @@ static int adapt(canopy_solver *S, int may_merge, int split)
     }
     solution_free(&h->prev);
     h->prev = tp;
-    solution_free(&S->sol);
-    S->sol = t;
+    solution_free(&S->held.sol);
+    S->held.sol = t;
     h->have_tangent = 0;
     /* a root on the new layout, with its tangent */
     solution g = {0};
-    if (solution_copy(&g, &S->sol) != 0)
+    if (solution_copy(&g, &S->held.sol) != 0)
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    int r = solve_and_hold(S, &g, S->set.max_iterations);
+    int r = solve_and_hold(S, &g, S->model.set.max_iterations);
     solution_free(&g);
     return r < 0 ? r : CANOPY_SUCCESS;
 }
 
 int continuation_hold(canopy_solver *S, solution *guess)
 {
-    S->hist->budget = S->set.growth_budget;
-    int r = solve_and_hold(S, guess, S->set.max_iterations);
+    S->held.hist->budget = S->model.set.growth_budget;
+    int r = solve_and_hold(S, guess, S->model.set.max_iterations);
     return r < 0 ? r : adapt(S, 1, 0);
 }
 
@@ -266,7 +267,7 @@ int continuation_hold(canopy_solver *S, solution *guess)
 
 static double ring_pressure(const canopy_solver *S, double P, double lt0)
 {
-    double rb0 = S->r0 * lt0, rE = S->geo.rE;
+    double rb0 = S->model.r0 * lt0, rE = S->model.geo.rE;
     return P / (M_PI * (rb0 * rb0 - rE * rE) * shoot_mean_shape(S));
 }
 
@@ -281,12 +282,13 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0, i
     double y0[NY], yE[NY], sf, r;
     *broken = 1;
     if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
-    int st = meridian_segment(S->mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0, S->geo.S, y0,
-                              yE, 0, NULL, 0, NULL, NULL, S->shot_err);
+    int st = meridian_segment(S->model.mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0,
+                              S->model.geo.S, y0, yE, 0, NULL, 0, NULL, NULL, S->shot_err);
     *broken = st != CANOPY_SUCCESS;
-    if (st == CANOPY_SUCCESS) return yE[Y_RB] / S->geo.rE - 1.0;
-    if (meridian_failure(S->mer, &sf, yE) != FAIL_OTHER) return -1.0;
-    geometry_eval(&S->geo, geometry_t_at(&S->geo, sf), NULL, &r, NULL, NULL, NULL, NULL);
+    if (st == CANOPY_SUCCESS) return yE[Y_RB] / S->model.geo.rE - 1.0;
+    if (meridian_failure(S->model.mer, &sf, yE) != FAIL_OTHER) return -1.0;
+    geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, sf), NULL, &r, NULL, NULL, NULL,
+                  NULL);
     return yE[Y_RB] > r ? 1.0 : -1.0;
 }
 
@@ -294,10 +296,10 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
 
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
-    long steps = S->set.max_steps;
-    if (S->set.max_steps > BRACKET_MAX_STEPS) S->set.max_steps = BRACKET_MAX_STEPS;
+    long steps = S->model.set.max_steps;
+    if (S->model.set.max_steps > BRACKET_MAX_STEPS) S->model.set.max_steps = BRACKET_MAX_STEPS;
     int st = bracket(S, P, p0, lt0, slope);
-    S->set.max_steps = steps;
+    S->model.set.max_steps = steps;
     return st;
 }
 
@@ -308,7 +310,7 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
    that wander before they break down). */
 static int unresolvable(const canopy_solver *S, double slope)
 {
-    return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->set.stall_ftol;
+    return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->model.set.stall_ftol;
 }
 
 /* A sample of the ring residual on the scan of bracket. */
@@ -358,13 +360,13 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
        change between two genuine trajectories; failing that, the first sign
        change that involves a broken one */
     /* on the curve of zero reaction rb0 > r_E (identity 1 with p > 0) */
-    const double lt_max = (1.0 - 1e-9) * S->L / S->r0;
-    const double lt_min = fmax(BRACKET_LT_MIN, (1.0 + 1e-6) * S->geo.rE / S->r0);
+    const double lt_max = (1.0 - 1e-9) * S->model.L / S->model.r0;
+    const double lt_min = fmax(BRACKET_LT_MIN, (1.0 + 1e-6) * S->model.geo.rE / S->model.r0);
     if (!(lt_min < lt_max))
         return set_error(S->errmsg, CANOPY_ENOCONV,
                          "the cords are too short: the skirt cannot open wider than the vent "
                          "(L = %g, vent radius %g)",
-                         S->L * S->len, S->geo.rE * S->len);
+                         S->model.L * S->units.len, S->model.geo.rE * S->units.len);
     const double x0 = fmin(fmax(1.0, 1.01 * lt_min), 0.99 * lt_max);
     sample c = {x0, 0.0, 0}, up, down, best[2] = {{0}}, fallback[2] = {{0}};
     c.f = ring_residual(S, P, p0, x0, &c.broken);
@@ -454,11 +456,12 @@ static int cold_at(canopy_solver *S, double P)
     solution g = {0};
     if (solution_alloc(&g, BC_SKIRT, 1) != 0)
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    g.s[0] = 0.0, g.s[1] = S->geo.S;
+    g.s[0] = 0.0, g.s[1] = S->model.geo.S;
     g.P = P, g.u[0] = lt0, g.u[1] = ring_pressure(S, P, lt0);
-    history_clear(S->hist);
-    S->have_solution = 0;
-    int iters = S->set.max_iterations < COLD_ITERATIONS ? S->set.max_iterations : COLD_ITERATIONS;
+    history_clear(S->held.hist);
+    S->held.have_solution = 0;
+    int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
+                                                              : COLD_ITERATIONS;
     int r = solve_and_hold(S, &g, iters);
     solution_free(&g);
     return r < 0 ? r : CANOPY_SUCCESS;
@@ -476,7 +479,7 @@ static int continue_to(canopy_solver *S, double P, int *folded);
 /* The homotopy at load Ph from a cold start there with uniform pressure. */
 static int homotopy_at(canopy_solver *S, double Ph, double f1)
 {
-    S->pr.tau = 0.0, S->fmean = 1.0;
+    S->model.pr.tau = 0.0, S->model.fmean = 1.0;
     int st = continuation_cold(S, Ph, 1);
     double tau = 0.0, h = TAU_STEP;
     int split_tried = 0;
@@ -489,8 +492,8 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
             break;
         }
         double t = fmin(1.0, tau + h);
-        S->pr.tau = t, S->fmean = 1.0 + t * (f1 - 1.0);
-        if (solution_copy(&g, &S->sol) != 0) {
+        S->model.pr.tau = t, S->model.fmean = 1.0 + t * (f1 - 1.0);
+        if (solution_copy(&g, &S->held.sol) != 0) {
             st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
             break;
         }
@@ -502,12 +505,12 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
             st = adapt(S, 1, 0);
             continue;
         }
-        S->pr.tau = tau, S->fmean = 1.0 + tau * (f1 - 1.0);
-        if (!split_tried && S->set.method != METHOD_SINGLE && S->set.nodes == 0) {
+        S->model.pr.tau = tau, S->model.fmean = 1.0 + tau * (f1 - 1.0);
+        if (!split_tried && S->model.set.method != METHOD_SINGLE && S->model.set.nodes == 0) {
             /* first more segments, then shorter steps */
-            int old = S->sol.nseg;
+            int old = S->held.sol.nseg;
             split_tried = 1;
-            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->sol.nseg != old) continue;
+            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->held.sol.nseg != old) continue;
         }
         if ((h *= 0.25) < TAU_STEP_MIN) {
             char why[ERRMSG_LEN];
@@ -515,12 +518,12 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
             st = set_error(
                 S->errmsg, CANOPY_ENOCONV,
                 "the homotopy from uniform pressure stalled at tau = %g (%d segments): %s", tau,
-                S->sol.nseg, why);
+                S->held.sol.nseg, why);
         }
     }
     solution_free(&g);
-    S->pr.tau = 1.0, S->fmean = f1;
-    solution_free(&S->hist->prev); /* a root of another pressure shape */
+    S->model.pr.tau = 1.0, S->model.fmean = f1;
+    solution_free(&S->held.hist->prev); /* a root of another pressure shape */
     return st;
 }
 
@@ -531,7 +534,7 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
 
 static int pressure_homotopy(canopy_solver *S, double P)
 {
-    const double f1 = S->fmean;
+    const double f1 = S->model.fmean;
     double Ph = P;
     int st = CANOPY_ENOCONV;
     char first[ERRMSG_LEN] = "";
@@ -539,8 +542,8 @@ static int pressure_homotopy(canopy_solver *S, double P)
         st = homotopy_at(S, Ph, f1);
         if (st == CANOPY_ELIMIT && k == 0) {
             /* beyond the limit load of uniform pressure: below it */
-            Ph = 0.9 * S->limit_load;
-            S->limit_load = NAN;
+            Ph = 0.9 * S->held.limit_load;
+            S->held.limit_load = NAN;
             st = homotopy_at(S, Ph, f1);
         }
         if (!first[0]) snprintf(first, sizeof first, "%s", S->errmsg);
@@ -549,20 +552,20 @@ static int pressure_homotopy(canopy_solver *S, double P)
             st = continue_to(S, P, &folded);
         }
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
-        S->limit_load = NAN;
+        S->held.limit_load = NAN;
         /* lower loads only where a fold may be the cause: not far below the
            scene's unit (a small load is no nearer to uniform pressure) */
         if ((Ph *= 0.25) < ANCHOR_FAR_BELOW) break;
     }
-    S->have_solution = 0;
+    S->held.have_solution = 0;
     return set_error(S->errmsg, st, "from uniform pressure: %s", first);
 }
 
 int continuation_cold(canopy_solver *S, double P, int at_target)
 {
-    history *h = S->hist;
-    h->budget = S->set.growth_budget;
-    S->have_solution = 0;
+    history *h = S->held.hist;
+    h->budget = S->model.set.growth_budget;
+    S->held.have_solution = 0;
     int st = at_target ? cold_at(S, P) : CANOPY_ENOCONV;
     if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
     char first[ERRMSG_LEN];
@@ -589,11 +592,11 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
         if (cold_at(S, cand[i]) != CANOPY_SUCCESS) continue;
         tries++;
         /* a long way: more segments per unit of growth */
-        h->budget = 0.5 * S->set.growth_budget;
+        h->budget = 0.5 * S->model.set.growth_budget;
         int folded = 0;
         st = adapt(S, 1, 0);
         if (st == CANOPY_SUCCESS) st = continue_to(S, P, &folded);
-        h->budget = S->set.growth_budget;
+        h->budget = S->model.set.growth_budget;
         if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
         if (st == CANOPY_ELIMIT) return st;
     }
@@ -601,12 +604,12 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
        reaction is exact (formulation.md section 4, identity 1) */
     char msg[ERRMSG_LEN];
     snprintf(msg, sizeof msg, "%s", S->errmsg);
-    if (S->pr.dist != PRES_UNIFORM && S->pr.tau == 1.0) {
+    if (S->model.pr.dist != PRES_UNIFORM && S->model.pr.tau == 1.0) {
         st = pressure_homotopy(S, P);
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT) return st;
         snprintf(msg, sizeof msg, "%s", S->errmsg);
     }
-    S->have_solution = 0;
+    S->held.have_solution = 0;
     if (!strcmp(msg, first)) return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s", first);
     return set_error(S->errmsg, CANOPY_ENOCONV, "cold start: %s; from an anchor load: %s", first,
                      msg);
@@ -622,8 +625,8 @@ static int solve_fixed(canopy_solver *S, solution *sol, int j, double lt, double
     double *t = malloc((size_t)N * sizeof *t);
     if (!t) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     sol->u[j] = lt;
-    int st = shoot_solve(S, S->sh, sol, j, step_iterations(S), t, &iters, S->errmsg);
-    S->newton_iterations += iters;
+    int st = shoot_solve(S, S->held.sh, sol, j, step_iterations(S), t, &iters, S->errmsg);
+    S->held.newton_iterations += iters;
     *dPdl = t[j];
     if (st == CANOPY_SUCCESS && !isfinite(*dPdl))
         st = set_error(S->errmsg, CANOPY_ENOCONV, "no tangent at u[%d] = %g", j, lt);
@@ -634,7 +637,7 @@ static int solve_fixed(canopy_solver *S, solution *sol, int j, double lt, double
 /* From the held solution (a step towards P failed), walks on in
    lambda_theta0 in the direction in which the load grows. Returns success
    with the held solution at P if the curve gets there, CANOPY_ELIMIT with
-   S->limit_load at a fold. */
+   S->held.limit_load at a fold. */
 /* The unknown held in place of P (see shooting.c): lambda_theta0 from the
    skirt, the radius at the last interior node from the apex; -1: none. */
 static int fold_unknown(const solution *sol)
@@ -645,12 +648,12 @@ static int fold_unknown(const solution *sol)
 
 static int pass_or_locate_fold(canopy_solver *S, double P)
 {
-    const int j = fold_unknown(&S->sol);
-    if (j < 0 || !S->hist->have_tangent) return CANOPY_ENOCONV;
-    double dl_dP = S->hist->tangent[j];
+    const int j = fold_unknown(&S->held.sol);
+    if (j < 0 || !S->held.hist->have_tangent) return CANOPY_ENOCONV;
+    double dl_dP = S->held.hist->tangent[j];
     if (!isfinite(dl_dP) || dl_dP == 0.0) return CANOPY_ENOCONV;
     solution a = {0}, b = {0};
-    if (solution_copy(&a, &S->sol) != 0 || solution_copy(&b, &S->sol) != 0) {
+    if (solution_copy(&a, &S->held.sol) != 0 || solution_copy(&b, &S->held.sol) != 0) {
         solution_free(&a);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
@@ -675,7 +678,7 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             if (solution_copy(&g, &b) == 0) {
                 g.P = P;
                 g.u[j] = lb + (la - lb) * (b.P - P) / (b.P - a.P);
-                int r = solve_and_hold(S, &g, S->set.max_iterations);
+                int r = solve_and_hold(S, &g, S->model.set.max_iterations);
                 st = r < 0 ? r : CANOPY_SUCCESS;
             }
             solution_free(&g);
@@ -701,8 +704,8 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
             }
             solution_free(&m);
             if (st == CANOPY_SUCCESS) {
-                S->limit_load = Pbest;
-                S->limit_lt = j == 0 ? l1 : NAN; /* lambda_theta0 there */
+                S->held.limit_load = Pbest;
+                S->held.limit_lt = j == 0 ? l1 : NAN; /* lambda_theta0 there */
                 st = CANOPY_ELIMIT;
             }
             break;
@@ -721,44 +724,45 @@ static int pass_or_locate_fold(canopy_solver *S, double P)
 /* A scaled load in the user's units, for messages. */
 static double user_load(const canopy_solver *S, double P)
 {
-    return P * S->stiff * S->len;
+    return P * S->units.stiff * S->units.len;
 }
 
 static double clamp_step(const canopy_solver *S, double h)
 {
-    return copysign(fmin(fmax(fabs(h), S->set.step_min), S->set.step_max), h);
+    return copysign(fmin(fmax(fabs(h), S->model.set.step_min), S->model.set.step_max), h);
 }
 
 static int continue_to(canopy_solver *S, double P, int *folded)
 {
-    double x = log(S->sol.P), xt = log(P), h = clamp_step(S, copysign(S->set.step, xt - x));
+    double x = log(S->held.sol.P), xt = log(P),
+           h = clamp_step(S, copysign(S->model.set.step, xt - x));
     int up = xt > x, split_tried = 0;
     solution g = {0};
     int st = CANOPY_SUCCESS;
     *folded = 0;
     for (int n = 0; x != xt; n++) {
-        if (n >= S->set.max_cont_steps) {
+        if (n >= S->model.set.max_cont_steps) {
             st = set_error(S->errmsg, CANOPY_ENOCONV,
                            "continuation did not reach P = %g in solver.max_cont_steps = %d steps "
                            "(last load reached %.6g)",
-                           user_load(S, P), S->set.max_cont_steps, user_load(S, exp(x)));
+                           user_load(S, P), S->model.set.max_cont_steps, user_load(S, exp(x)));
             break;
         }
         double xn = fabs(xt - x) <= fabs(h) ? xt : x + h, Pn = xn == xt ? P : exp(xn);
-        if (g.nseg != S->sol.nseg) {
+        if (g.nseg != S->held.sol.nseg) {
             solution_free(&g);
-            if (solution_copy(&g, &S->sol) != 0) {
+            if (solution_copy(&g, &S->held.sol) != 0) {
                 st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
                 break;
             }
         }
-        memcpy(g.s, S->sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
+        memcpy(g.s, S->held.sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
         predict(S, Pn, &g);
         int r = solve_and_hold(S, &g, step_iterations(S));
         if (r >= 0) {
             x = xn;
             double grow = r <= 2 ? 2.0 : r <= 3 ? 1.5 : r <= 5 ? 1.0 : 0.5;
-            h = copysign(fmin(fabs(h) * grow, S->set.step_max), h);
+            h = copysign(fmin(fabs(h) * grow, S->model.set.step_max), h);
             st = adapt(S, up, 0);
             if (st != CANOPY_SUCCESS) break;
             split_tried = 0;
@@ -769,13 +773,13 @@ static int continue_to(canopy_solver *S, double P, int *folded)
             break;
         }
         /* a failed step: first more segments (once), then shorter steps */
-        if (!split_tried && S->set.method != METHOD_SINGLE && S->set.nodes == 0) {
-            int old = S->sol.nseg;
+        if (!split_tried && S->model.set.method != METHOD_SINGLE && S->model.set.nodes == 0) {
+            int old = S->held.sol.nseg;
             split_tried = 1;
-            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->sol.nseg != old) continue;
+            if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->held.sol.nseg != old) continue;
         }
         h *= 0.25;
-        if (fabs(h) >= S->set.step_min) continue;
+        if (fabs(h) >= S->model.set.step_min) continue;
         /* a fold ahead? */
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
@@ -788,12 +792,12 @@ static int continue_to(canopy_solver *S, double P, int *folded)
             }
             if (st == CANOPY_ELIMIT) break;
         }
-        double lt_max = S->L / S->r0;
+        double lt_max = S->model.L / S->model.r0;
         st = set_error(S->errmsg, CANOPY_ENOCONV,
                        "continuation to P = %g stalled at P = %.6g (%d segments, step %.2g in log "
                        "P)%s: %s",
-                       user_load(S, P), user_load(S, exp(x)), S->sol.nseg, 4.0 * h,
-                       S->sol.start == BC_SKIRT && S->sol.u[0] > 0.999 * lt_max
+                       user_load(S, P), user_load(S, exp(x)), S->held.sol.nseg, 4.0 * h,
+                       S->held.sol.start == BC_SKIRT && S->held.sol.u[0] > 0.999 * lt_max
                            ? "; the cords become horizontal (rbar0 -> L)"
                            : "",
                        msg);
@@ -805,19 +809,19 @@ static int continue_to(canopy_solver *S, double P, int *folded)
 
 int continuation_reach(canopy_solver *S, double P)
 {
-    S->limit_load = NAN;
-    if (!S->have_solution) return continuation_cold(S, P, 1);
-    if (S->sol.P == P) return CANOPY_SUCCESS;
+    S->held.limit_load = NAN;
+    if (!S->held.have_solution) return continuation_cold(S, P, 1);
+    if (S->held.sol.P == P) return CANOPY_SUCCESS;
     int folded;
     return continue_to(S, P, &folded);
 }
 
 int continuation_tangent(const canopy_solver *S, double t[2])
 {
-    const history *h = S->hist;
-    if (!S->have_solution || !h->have_tangent || S->sol.start != BC_SKIRT) return -1;
-    double F = S->stiff * S->len; /* the unit of load */
+    const history *h = S->held.hist;
+    if (!S->held.have_solution || !h->have_tangent || S->held.sol.start != BC_SKIRT) return -1;
+    double F = S->units.stiff * S->units.len; /* the unit of load */
     t[0] = h->tangent[0] / F;
-    t[1] = h->tangent[1] * (S->stiff / S->len) / F;
+    t[1] = h->tangent[1] * (S->units.stiff / S->units.len) / F;
     return 0;
 }

@@ -52,7 +52,7 @@ static int window_sample(void *user, double s, const double *y, int zone)
 {
     window_acc *a = user;
     point_values pv;
-    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+    if (meridian_point(a->S->model.mer, s, y, zone, &pv) != 0) {
         a->bad = 1;
         return 1;
     }
@@ -69,13 +69,13 @@ static int window_sample(void *user, double s, const double *y, int zone)
 static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, double *smin)
 {
     *gmin = g0, *smin = s0;
-    if (S->set.method == METHOD_MARCH) return CANOPY_SUCCESS; /* its own grid only */
+    if (S->model.set.method == METHOD_MARCH) return CANOPY_SUCCESS; /* its own grid only */
     /* in scaled units inside (solver.c) */
-    const double E = S->stiff, l = S->len;
+    const double E = S->units.stiff, l = S->units.len;
     g0 /= E, s0 /= l;
     *gmin = g0, *smin = s0;
     int st = CANOPY_SUCCESS;
-    const double len = S->geo.S, w = WINDOW_HALF * len;
+    const double len = S->model.geo.S, w = WINDOW_HALF * len;
     double lo = fmax(0.0, s0 - w), hi = fmin(len, s0 + w);
     if (!(hi > lo)) {
         *gmin *= E, *smin *= l;
@@ -132,7 +132,7 @@ static int probe_at(canopy_solver *S, double P, probe *pb)
         st = refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, &pb->g, &pb->s);
     if (st != CANOPY_SUCCESS) return st;
     pb->P = P;
-    pb->held = S->sol.P;
+    pb->held = S->held.sol.P;
     pb->x = log(P);
     pb->nzones = r.nzones;
     memcpy(pb->zones, r.zones, sizeof r.zones);
@@ -301,7 +301,7 @@ int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critica
         if (st == CANOPY_SUCCESS && have_prev) {
             st = events_between(S, &prev, &cur, &ev);
             /* the root search leaves the solver elsewhere: back to the scan */
-            if (st == CANOPY_SUCCESS && S->sol.P != cur.held) st = probe_at(S, P, &cur);
+            if (st == CANOPY_SUCCESS && S->held.sol.P != cur.held) st = probe_at(S, P, &cur);
         }
         if (st == CANOPY_ENOMEM) {
             free(ev.v);
@@ -339,11 +339,11 @@ int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critica
 
 int canopy_wrinkle_margin(canopy_solver *S, double *margin, double *s)
 {
-    if (S->set.method == METHOD_MARCH)
+    if (S->model.set.method == METHOD_MARCH)
         return set_error(
             S->errmsg, CANOPY_EUNSUPPORTED,
             "the refined wrinkle margin needs solver.method = auto, single or multiple");
-    if (!S->have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
+    if (!S->held.have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
     canopy_result r;
     memset(&r, 0, sizeof r);
     int st = solution_results(S, &r);

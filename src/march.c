@@ -112,7 +112,7 @@ static double t_of_z(const geometry *g, double z)
    step 1(h). Allocates the state on first use or when M changes. */
 static int march_setup(canopy_solver *S)
 {
-    int M = S->set.march_steps;
+    int M = S->model.set.march_steps;
     struct march_state *ms = S->march;
     if (ms && ms->M == M) return CANOPY_SUCCESS;
     march_free(S);
@@ -126,7 +126,7 @@ static int march_setup(canopy_solver *S)
         if (!(*cols[i] = malloc(n * sizeof(double)))) goto nomem;
     if (!(ms->wr = malloc(n))) goto nomem;
     ms->M = M;
-    const geometry *g = &S->geo;
+    const geometry *g = &S->model.geo;
     double zC, zE;
     geometry_eval(g, g->t0, &zC, NULL, NULL, NULL, NULL, NULL);
     geometry_eval(g, g->t1, &zE, NULL, NULL, NULL, NULL, NULL);
@@ -185,7 +185,7 @@ static int apex_patch(canopy_solver *S, double p, int mQ, const double *hr, cons
     o->m = mQ;
     if (!record) return SHOT_OK;
     double lsd, Ntt, d[4], g = 0.0;
-    if (material_taut(&S->mat, N, lam, &lsd, &Ntt, d) == 0) g = Ntt - S->mat.Ncr;
+    if (material_taut(&S->model.mat, N, lam, &lsd, &Ntt, d) == 0) g = Ntt - S->model.mat.Ncr;
     double s0 = ms->s[mQ];
     for (int m = mQ; m <= ms->M; m++) {
         double rb = lam * ms->r[m];
@@ -200,9 +200,9 @@ static int apex_patch(canopy_solver *S, double p, int mQ, const double *hr, cons
 static int shot(canopy_solver *S, double P, double lt0, double p, int record, shot_out *o)
 {
     struct march_state *ms = S->march;
-    const material *mat = &S->mat;
-    const int M = ms->M, apex = S->geo.rE == 0.0;
-    const double L = S->L, Ncr = mat->Ncr, eps = S->set.apex_eps_phi;
+    const material *mat = &S->model.mat;
+    const int M = ms->M, apex = S->model.geo.rE == 0.0;
+    const double L = S->model.L, Ncr = mat->Ncr, eps = S->model.set.apex_eps_phi;
     const double twopi = 2.0 * M_PI;
     memset(o, 0, sizeof *o);
     ms->shots++;
@@ -262,7 +262,7 @@ static int shot(canopy_solver *S, double P, double lt0, double p, int record, sh
         }
         /* steps 1(h)-(n) and 2(a)-(e) */
         double dsm = ms->ds[m], dsb = dsm * ls;
-        double pm = p * pressure_shape(&S->pr, s / ms->Sc);
+        double pm = p * pressure_shape(&S->model.pr, s / ms->Sc);
         double cot = cs / sn - twopi / PmI * (dsm * Nt - pm * rb * dsb / sn);
         if (!isfinite(cot)) {
             ms->steps += m;
@@ -289,7 +289,7 @@ static int shot(canopy_solver *S, double P, double lt0, double p, int record, sh
 static int inner(canopy_solver *S, double P, double p, double guess, double step, double *lt0,
                  shot_out *o, int *why_lo)
 {
-    const double tol = S->set.march_delta2, lt_max = S->L / S->march->r[0];
+    const double tol = S->model.set.march_delta2, lt_max = S->model.L / S->march->r[0];
     double x = fmin(fmax(guess, LT_MIN), lt_max * (1.0 - 1e-12));
     shot_out ox, olo, ohi;
     shot(S, P, x, p, 0, &ox);
@@ -361,7 +361,8 @@ static int outer_hole(canopy_solver *S, double P, double p, double lt, double st
                       double *p_out, shot_out *o, int *iters)
 {
     struct march_state *ms = S->march;
-    const double d1 = S->set.march_delta1, target = 0.5 * d1 * P, r0 = ms->r[0], rE = S->geo.rE;
+    const double d1 = S->model.set.march_delta1, target = 0.5 * d1 * P, r0 = ms->r[0],
+                 rE = S->model.geo.rE;
     double p_lo = 0.0, p_hi = INFINITY, pa = 0.0, Ra = 0.0, pb = 0.0, Rb = 0.0;
     int nok = 0, nfail = 0;
     for (int k = 0; k < MAX_OUTER; k++) {
@@ -418,7 +419,7 @@ static int outer_hole(canopy_solver *S, double P, double p, double lt, double st
 static int outer_apex(canopy_solver *S, double P, double p, double lt, double step, double *lt0,
                       double *p_out, shot_out *o, int *iters)
 {
-    const double d1 = S->set.march_delta1;
+    const double d1 = S->model.set.march_delta1;
     double pa = NAN, ba = NAN;
     for (int k = 0; k < MAX_OUTER; k++) {
         *iters = k + 1;
@@ -444,7 +445,7 @@ static int outer_apex(canopy_solver *S, double P, double p, double lt, double st
                      "march: no trial pressure gives |b| < %g (49) within %d outer iterations; "
                      "with M uniform steps in z the point Q needs apex_eps_phi of the order of "
                      "the paper's 0.07 (now %g)",
-                     d1, MAX_OUTER, S->set.apex_eps_phi);
+                     d1, MAX_OUTER, S->model.set.apex_eps_phi);
 }
 
 /* Result fields from the recorded march. */
@@ -452,8 +453,8 @@ static int fill_result(canopy_solver *S, double P, double lt0, double p, const s
                        canopy_result *res)
 {
     struct march_state *ms = S->march;
-    const int M = ms->M, apex = S->geo.rE == 0.0;
-    const double scale = S->geo.S / ms->Sc;
+    const int M = ms->M, apex = S->model.geo.rE == 0.0;
+    const double scale = S->model.geo.S / ms->Sc;
     memset(res, 0, sizeof *res);
     res->load = P;
     res->pressure = p;
@@ -490,12 +491,12 @@ static int fill_result(canopy_solver *S, double P, double lt0, double p, const s
             res->s_min_margin = ms->s[m] * scale;
         }
     }
-    if (res->nzones > 0 && ms->wr[M]) res->zones[res->nzones - 1][1] = S->geo.S;
+    if (res->nzones > 0 && ms->wr[M]) res->zones[res->nzones - 1][1] = S->model.geo.S;
     double wl = 0.0;
     for (int i = 0; i < res->nzones; i++)
         wl += res->zones[i][1] - res->zones[i][0];
-    res->meridian_length = S->geo.S;
-    res->wrinkle_fraction = wl / S->geo.S;
+    res->meridian_length = S->model.geo.S;
+    res->wrinkle_fraction = wl / S->model.geo.S;
     if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
     res->top_height = ms->zb[M];
     if (apex) {
@@ -515,7 +516,7 @@ int march_solve(canopy_solver *S, double P, canopy_result *res)
     double c0 = cpu_seconds_now();
     S->errmsg[0] = 0;
     /* the grid is uniform in z (Section 3.2): a flat part has no extent in z */
-    if (S->geo.type == SHAPE_POLYLINE) {
+    if (S->model.geo.type == SHAPE_POLYLINE) {
         static const char *const knot_words[] = {"meridian", "flat", "cone", "extended_skirt"};
         int k = S->scene->shape_type - SHAPE_MERIDIAN;
         return set_error(S->errmsg, CANOPY_EUNSUPPORTED,
@@ -527,7 +528,7 @@ int march_solve(canopy_solver *S, double P, canopy_result *res)
     if (st != CANOPY_SUCCESS) return st;
     struct march_state *ms = S->march;
     ms->steps = ms->shots = 0;
-    double r0 = ms->r[0], rE = S->geo.rE, p, lt, step;
+    double r0 = ms->r[0], rE = S->model.geo.rE, p, lt, step;
     if (ms->have) { /* incremental loading: start from the previous load */
         p = ms->p * P / ms->P;
         lt = ms->lt0;
@@ -579,14 +580,14 @@ static void profile_row(const canopy_solver *S, canopy_profile *p, int m, double
     int m1 = m < ms->M ? m + 1 : m;
 #define LERP(x) ((1.0 - w) * (x)[m] + w * (x)[m1])
     size_t k = p->count++;
-    double t = geometry_t_at(&S->geo, s);
-    geometry_eval(&S->geo, t, &p->z[k], &p->r[k], NULL, NULL, NULL, NULL);
+    double t = geometry_t_at(&S->model.geo, s);
+    geometry_eval(&S->model.geo, t, &p->z[k], &p->r[k], NULL, NULL, NULL, NULL);
     p->s[k] = s;
     p->zbar[k] = LERP(ms->zb);
     p->rbar[k] = LERP(ms->rb);
     p->phibar[k] = LERP(ms->phb);
     p->Ns[k] = LERP(ms->Ns);
-    p->Ntheta[k] = wr ? S->mat.Ncr : LERP(ms->Nt);
+    p->Ntheta[k] = wr ? S->model.mat.Ncr : LERP(ms->Nt);
     p->lambda_s[k] = LERP(ms->ls);
     p->lambda_theta[k] = LERP(ms->lt);
     p->wrinkled[k] = wr;
@@ -614,10 +615,10 @@ canopy_profile *march_profile(canopy_solver *S, size_t n)
         set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         return NULL;
     }
-    const double scale = S->geo.S / ms->Sc;
+    const double scale = S->model.geo.S / ms->Sc;
     int m = 0;
     for (size_t i = 0; i < n; i++) {
-        double s = i + 1 == n ? S->geo.S : S->geo.S * (double)i / (double)(n - 1);
+        double s = i + 1 == n ? S->model.geo.S : S->model.geo.S * (double)i / (double)(n - 1);
         /* interfaces before s: a row on each side */
         while (m < M && ms->s[m + 1] * scale <= s) {
             m++;

@@ -21,8 +21,8 @@ static double *sample_points(const canopy_solver *S, size_t n)
     double *s = malloc(n * sizeof *s);
     if (!s) return NULL;
     for (size_t i = 0; i < n; i++)
-        s[i] = S->geo.S * (double)i / (double)(n - 1);
-    s[0] = 0.0, s[n - 1] = S->geo.S;
+        s[i] = S->model.geo.S * (double)i / (double)(n - 1);
+    s[0] = 0.0, s[n - 1] = S->model.geo.S;
     return s;
 }
 
@@ -98,7 +98,7 @@ static int result_sample(void *user, double s, const double *y, int zone)
     result_acc *a = user;
     canopy_result *r = a->res;
     point_values pv;
-    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+    if (meridian_point(a->S->model.mer, s, y, zone, &pv) != 0) {
         a->bad = 1;
         return 1;
     }
@@ -147,13 +147,13 @@ static void prune_zones(canopy_result *r, double S)
 
 const solution *result_solution(const canopy_solver *S)
 {
-    return S->ring.nseg > 0 ? &S->ring : &S->sol;
+    return S->held.ring.nseg > 0 ? &S->held.ring : &S->held.sol;
 }
 
 int solution_results(canopy_solver *S, canopy_result *res)
 {
     const solution *sol = result_solution(S);
-    if (!S->have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
+    if (!S->held.have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
     double *s = sample_points(S, RESULT_POINTS), yend[NY];
     if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     result_acc a = {.S = S, .res = res};
@@ -189,14 +189,14 @@ int solution_results(canopy_solver *S, canopy_result *res)
         res->zones[i][0] = res->zones[j][0], res->zones[i][1] = res->zones[j][1];
         res->zones[j][0] = b, res->zones[j][1] = e;
     }
-    prune_zones(res, S->geo.S);
+    prune_zones(res, S->model.geo.S);
     for (int i = 0; i < res->nzones; i++)
         wl += res->zones[i][1] - res->zones[i][0];
     res->load = sol->P;
     res->lambda_theta0 = sol->u[0];
     res->pressure = sol->u[1];
-    res->meridian_length = S->geo.S;
-    res->wrinkle_fraction = wl / S->geo.S;
+    res->meridian_length = S->model.geo.S;
+    res->wrinkle_fraction = wl / S->model.geo.S;
     if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
     double f[2];
     bc_end_residuals(S, sol, sol->P, yend, NULL, 0, f, NULL, NULL);
@@ -204,7 +204,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
     if (down) {
         res->top_height = -yend[Y_ZB];
         res->reaction = -sol->P * f[1]; /* the cord condition at C, bc.c */
-        res->lambda_theta0 = yend[Y_RB] / S->r0;
+        res->lambda_theta0 = yend[Y_RB] / S->model.r0;
         if (sol->start == BC_APEX) {
             double N;
             res->top_height += apex_cap_height(S, sol->u[0], sol->u[1], sol->s[0]);
@@ -222,7 +222,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
 
 void unscale_result(const canopy_solver *S, canopy_result *r)
 {
-    const double l = S->len, E = S->stiff;
+    const double l = S->units.len, E = S->units.stiff;
     r->load *= E * l, r->reaction *= E * l;
     r->pressure *= E / l;
     for (int i = 0; i < r->nzones; i++)
@@ -235,10 +235,10 @@ void unscale_result(const canopy_solver *S, canopy_result *r)
 
 void unscale_profile(const canopy_solver *S, canopy_profile *p)
 {
-    const double l = S->len, E = S->stiff;
+    const double l = S->units.len, E = S->units.stiff;
     for (size_t i = 0; i < p->count; i++) {
         /* the apex itself, and N_theta = N_cr in wrinkle zones, exactly */
-        if (S->apex && p->s[i] == S->geo.S) p->r[i] = p->rbar[i] = p->phibar[i] = 0.0;
+        if (S->model.apex && p->s[i] == S->model.geo.S) p->r[i] = p->rbar[i] = p->phibar[i] = 0.0;
         p->s[i] *= l, p->z[i] *= l, p->r[i] *= l, p->zbar[i] *= l, p->rbar[i] *= l;
         p->Ns[i] *= E;
         p->Ntheta[i] = p->wrinkled[i] ? S->scene->N_cr : p->Ntheta[i] * E;
@@ -281,7 +281,7 @@ static int profile_sample(void *user, double s, const double *y, int zone)
             return 1;
         }
     }
-    if (meridian_point(a->S->mer, s, y, zone, &pv) != 0) {
+    if (meridian_point(a->S->model.mer, s, y, zone, &pv) != 0) {
         a->fail = CANOPY_EINTEGRATE;
         return 1;
     }
@@ -367,12 +367,12 @@ static void prune_profile(canopy_profile *p, double S)
 
 canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
 {
-    if (S->set.method == METHOD_MARCH) {
+    if (S->model.set.method == METHOD_MARCH) {
         canopy_profile *mp = march_profile(S, n);
         if (mp) unscale_profile(S, mp);
         return mp;
     }
-    if (!S->have_solution) {
+    if (!S->held.have_solution) {
         set_error(S->errmsg, CANOPY_EINVAL, "no converged solution to sample");
         return NULL;
     }
@@ -399,7 +399,7 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
         canopy_profile_free(p);
         return NULL;
     }
-    prune_profile(p, S->geo.S);
+    prune_profile(p, S->model.geo.S);
     unscale_profile(S, p);
     return p;
 }

@@ -39,12 +39,12 @@
    (formulation.md section 3). */
 double newton_ftol(const canopy_solver *S)
 {
-    return fmax(1e-1 * S->set.rtol, 1e-11);
+    return fmax(1e-1 * S->model.set.rtol, 1e-11);
 }
 
 double newton_steptol(const canopy_solver *S)
 {
-    return 1e-2 * S->set.rtol;
+    return 1e-2 * S->model.set.rtol;
 }
 
 /* The mean of the pressure shape that the small-strain balance uses: where
@@ -56,7 +56,7 @@ double newton_steptol(const canopy_solver *S)
 
 double shoot_mean_shape(const canopy_solver *S)
 {
-    return fmax(S->fmean, MEAN_SHAPE_MIN);
+    return fmax(S->model.fmean, MEAN_SHAPE_MIN);
 }
 
 /* For a scale, the projected area r0^2 - rE^2 is kept at least a tenth of
@@ -64,7 +64,7 @@ double shoot_mean_shape(const canopy_solver *S)
    (the skirt must flare out past the vent's radius first). */
 double pressure_scale(const canopy_solver *S, double P)
 {
-    double r0 = S->r0, rE = S->geo.rE;
+    double r0 = S->model.r0, rE = S->model.geo.rE;
     return P / (M_PI * fmax(r0 * r0 - rE * rE, 0.1 * r0 * r0) * shoot_mean_shape(S));
 }
 
@@ -149,8 +149,8 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
             y0[Y_RB] = b[0], y0[Y_ZB] = 0.0, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
             p = b[3];
         }
-        int st = meridian_segment(S->mer, p, sol->s[k], sol->s[k + 1], y0, y, 1, NULL, 0, NULL,
-                                  NULL, S->shot_err);
+        int st = meridian_segment(S->model.mer, p, sol->s[k], sol->s[k + 1], y0, y, 1, NULL, 0,
+                                  NULL, NULL, S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
         const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
         /* d e / d (this segment's start unknowns), directions as columns,
@@ -234,13 +234,13 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     sh->us[1] = ps;
     for (int k = 1; k < n; k++) {
         double *b = sh->us + solution_block(k), *c = sh->fs + 4 * (k - 1);
-        b[0] = c[0] = S->r0, b[1] = c[1] = 1.0, b[2] = c[2] = Fs, b[3] = c[3] = ps;
+        b[0] = c[0] = S->model.r0, b[1] = c[1] = 1.0, b[2] = c[2] = Fs, b[3] = c[3] = ps;
     }
     if (fix >= 0) v[fix] = P, sh->us[fix] = P;
     sh->fs[N - 2] = sh->fs[N - 1] = 1.0;
     S->shot_err[0] = 0;
     st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
-                      newton_steptol(S), S->set.stall_ftol, max_iters, iters, &fnorm, err);
+                      newton_steptol(S), S->model.set.stall_ftol, max_iters, iters, &fnorm, err);
     if (st != CANOPY_SUCCESS) {
         if (S->shot_err[0]) {
             size_t len = strlen(err);
@@ -285,7 +285,7 @@ double shoot_sensitivity(const shooter *sh)
 
 double shoot_kappa(const canopy_solver *S, double F)
 {
-    return sqrt(1.0 / (fmax(F, 1e-300) * S->r0)); /* E = 1 in scaled units */
+    return sqrt(1.0 / (fmax(F, 1e-300) * S->model.r0)); /* E = 1 in scaled units */
 }
 
 double shoot_growth(const canopy_solver *S, const solution *sol, double *worst)
@@ -317,9 +317,9 @@ double shoot_growth(const canopy_solver *S, const solution *sol, double *worst)
 
 int shoot_segments_for(const canopy_solver *S, double g, double budget)
 {
-    if (S->set.nodes > 0) return S->set.nodes;
-    if (S->set.method == METHOD_SINGLE) return 1;
-    if (g <= S->set.growth_single && S->set.method != METHOD_MULTIPLE) return 1;
+    if (S->model.set.nodes > 0) return S->model.set.nodes;
+    if (S->model.set.method == METHOD_SINGLE) return 1;
+    if (g <= S->model.set.growth_single && S->model.set.method != METHOD_MULTIPLE) return 1;
     double n = ceil(g / budget);
     return n < 4 ? 4 : n > MAX_SEGMENTS ? MAX_SEGMENTS : (int)n;
 }
@@ -399,8 +399,8 @@ int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, c
 static void snap_to_corners(const canopy_solver *S, solution *t, double top)
 {
     const int n = t->nseg;
-    for (size_t c = 0; c < S->geo.ncorners; c++) {
-        double sc = S->geo.corner_s[c];
+    for (size_t c = 0; c < S->model.geo.ncorners; c++) {
+        double sc = S->model.geo.corner_s[c];
         if (!(sc > 0.0 && sc < top) || n < 2) continue;
         int k = 1;
         for (int j = 2; j < n; j++)
@@ -412,7 +412,7 @@ static void snap_to_corners(const canopy_solver *S, solution *t, double top)
 int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
                    solution *dst, char *err)
 {
-    size_t cap = PLACE_POINTS + (size_t)S->set.max_events + 1;
+    size_t cap = PLACE_POINTS + (size_t)S->model.set.max_events + 1;
     double *pts = malloc(PLACE_POINTS * sizeof *pts), *cum = malloc(cap * sizeof *cum);
     F_samples a = {malloc(cap * sizeof(double)), malloc(cap * sizeof(double)), 0, cap};
     solution t = {0};
@@ -422,7 +422,7 @@ int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double
         goto done;
     }
     /* the growth is integrated where the ODE is: up to Q for an apex */
-    double top = src->start == BC_APEX ? src->s[0] : S->geo.S;
+    double top = src->start == BC_APEX ? src->s[0] : S->model.geo.S;
     for (int i = 0; i < PLACE_POINTS; i++)
         pts[i] = top * i / (PLACE_POINTS - 1.0);
     st = solution_sample(S, src, pts, PLACE_POINTS, collect_F, &a, NULL, err);

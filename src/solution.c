@@ -90,8 +90,8 @@ static int sample_segments(const canopy_solver *S, const solution *sol, const do
             j++;
         if (segment_start(S, sol, k, y[Y_ZB], y0, &p) != 0)
             return set_error(err, CANOPY_EINTEGRATE, "no start state for segment %d", k);
-        int st =
-            meridian_segment(S->mer, p, sol->s[k], end, y0, y, 1, sout + i, j - i, fn, user, err);
+        int st = meridian_segment(S->model.mer, p, sol->s[k], end, y0, y, 1, sout + i, j - i, fn,
+                                  user, err);
         if (st != CANOPY_SUCCESS) return st;
         i = j;
     }

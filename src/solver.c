@@ -41,8 +41,8 @@
 static int scaled_taut(double Ns, double lt, double *ls, double *Nt, double d[4], void *user)
 {
     const canopy_solver *S = user;
-    double E = S->stiff;
-    int st = S->user_law.taut(Ns * E, lt, ls, Nt, d, S->user_law.user);
+    double E = S->units.stiff;
+    int st = S->units.user_law.taut(Ns * E, lt, ls, Nt, d, S->units.user_law.user);
     *Nt /= E;
     d[0] *= E, d[3] /= E;
     return st;
@@ -51,17 +51,18 @@ static int scaled_taut(double Ns, double lt, double *ls, double *Nt, double d[4]
 static int scaled_wrinkled(double Ns, double N_cr, double *ls, double *dls, void *user)
 {
     const canopy_solver *S = user;
-    int st = S->user_law.wrinkled(Ns * S->stiff, N_cr * S->stiff, ls, dls, S->user_law.user);
-    *dls *= S->stiff;
+    int st = S->units.user_law.wrinkled(Ns * S->units.stiff, N_cr * S->units.stiff, ls, dls,
+                                        S->units.user_law.user);
+    *dls *= S->units.stiff;
     return st;
 }
 
 static int scaled_shape(double t, double x[2], double dx[2], double ddx[2], void *user)
 {
     const canopy_solver *S = user;
-    int st = S->user_shape(t, x, dx, ddx, S->user_shape_data);
+    int st = S->units.user_shape(t, x, dx, ddx, S->units.user_shape_data);
     for (int i = 0; i < 2; i++)
-        x[i] /= S->len, dx[i] /= S->len, ddx[i] /= S->len;
+        x[i] /= S->units.len, dx[i] /= S->units.len, ddx[i] /= S->units.len;
     return st;
 }
 
@@ -90,7 +91,7 @@ static double in_units(double x, double u)
 /* The scene in scaled units (see the head of the file). */
 static void scale_scene(canopy_solver *S, canopy_scene *sc)
 {
-    const double l = S->len, E = S->stiff;
+    const double l = S->units.len, E = S->units.stiff;
     /* an ellipse whose top is its pole (geometry.c: within 1e-14) stays one */
     int pole = sc->shape_type == SHAPE_ELLIPSE && (sc->height - sc->z0) / sc->c >= 1.0 - 1e-14;
     /* parabola r = a z^2 + b z + c (b is a slope); ellipse semi-axis c */
@@ -105,7 +106,7 @@ static void scale_scene(canopy_solver *S, canopy_scene *sc)
         sc->shape_table.y[i] = in_units(sc->shape_table.y[i], l);
     }
     if (sc->shape_type == SHAPE_USER) {
-        S->user_shape = sc->shape_fn, S->user_shape_data = sc->shape_user;
+        S->units.user_shape = sc->shape_fn, S->units.user_shape_data = sc->shape_user;
         sc->shape_fn = scaled_shape, sc->shape_user = S;
     }
     sc->Eh = in_units(sc->Eh, E), sc->N_cr = in_units(sc->N_cr, E);
@@ -113,7 +114,7 @@ static void scale_scene(canopy_solver *S, canopy_scene *sc)
     sc->C_h = in_units(sc->C_h, E);
     sc->P = in_units(sc->P, E * l);
     if (sc->model == MAT_USER) {
-        S->user_law = sc->law;
+        S->units.user_law = sc->law;
         sc->law.taut = scaled_taut, sc->law.wrinkled = scaled_wrinkled;
         sc->law.modulus = sc->law.modulus / E, sc->law.user = S;
     }
@@ -126,17 +127,17 @@ static void scale_scene(canopy_solver *S, canopy_scene *sc)
    pressure is right for any pressure table. */
 static double mean_pressure_shape(const canopy_solver *S)
 {
-    if (S->pr.dist == PRES_UNIFORM) return 1.0;
+    if (S->model.pr.dist == PRES_UNIFORM) return 1.0;
     const int n = 2000;
-    double acc = 0.0, rprev = S->r0;
+    double acc = 0.0, rprev = S->model.r0;
     for (int i = 1; i <= n; i++) {
         double r;
-        geometry_eval(&S->geo, geometry_t_at(&S->geo, S->geo.S * i / n), NULL, &r, NULL, NULL, NULL,
-                      NULL);
-        acc += pressure_shape(&S->pr, (i - 0.5) / n) * (rprev * rprev - r * r);
+        geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, S->model.geo.S * i / n), NULL, &r,
+                      NULL, NULL, NULL, NULL);
+        acc += pressure_shape(&S->model.pr, (i - 0.5) / n) * (rprev * rprev - r * r);
         rprev = r;
     }
-    return acc / (S->r0 * S->r0 - S->geo.rE * S->geo.rE);
+    return acc / (S->model.r0 * S->model.r0 - S->model.geo.rE * S->model.geo.rE);
 }
 
 canopy_solver *canopy_solver_alloc(canopy_scene *scene)
@@ -144,24 +145,25 @@ canopy_solver *canopy_solver_alloc(canopy_scene *scene)
     if (canopy_scene_validate(scene) != CANOPY_SUCCESS) return NULL;
     double t0 = cpu_seconds_now();
     canopy_solver *S = calloc(1, sizeof *S);
-    if (!S || !(S->scene = canopy_scene_clone(scene)) || !(S->scaled = canopy_scene_clone(scene)) ||
-        !(S->sh = shooter_alloc()) || !(S->hist = history_alloc())) {
+    if (!S || !(S->scene = canopy_scene_clone(scene)) ||
+        !(S->units.scaled = canopy_scene_clone(scene)) || !(S->held.sh = shooter_alloc()) ||
+        !(S->held.hist = history_alloc())) {
         canopy_solver_free(S);
         set_error(scene->errmsg, CANOPY_ENOMEM, "out of memory");
         return NULL;
     }
     material m;
     material_init(&m, scene);
-    S->len = scene->L, S->stiff = m.law.modulus;
-    scale_scene(S, S->scaled);
-    S->set = scene->solver;
-    S->L = S->scaled->L;
-    S->limit_load = NAN;
-    int st = geometry_init(&S->geo, S->scaled, scene->errmsg);
+    S->units.len = scene->L, S->units.stiff = m.law.modulus;
+    scale_scene(S, S->units.scaled);
+    S->model.set = scene->solver;
+    S->model.L = S->units.scaled->L;
+    S->held.limit_load = NAN;
+    int st = geometry_init(&S->model.geo, S->units.scaled, scene->errmsg);
     if (st != CANOPY_SUCCESS) goto fail;
-    geometry_eval(&S->geo, S->geo.t0, NULL, &S->r0, NULL, NULL, NULL, NULL);
-    S->apex = S->geo.rE == 0.0;
-    if (S->apex && S->set.method != METHOD_MARCH) {
+    geometry_eval(&S->model.geo, S->model.geo.t0, NULL, &S->model.r0, NULL, NULL, NULL, NULL);
+    S->model.apex = S->model.geo.rE == 0.0;
+    if (S->model.apex && S->model.set.method != METHOD_MARCH) {
         /* the equibiaxial apex needs a smooth pole and an isotropic law */
         const char *why = NULL;
         if (scene->shape_type != SHAPE_ELLIPSE)
@@ -176,10 +178,12 @@ canopy_solver *canopy_solver_alloc(canopy_scene *scene)
             goto fail;
         }
     }
-    material_init(&S->mat, S->scaled);
-    if (pressure_init(&S->pr, S->scaled, scene->errmsg) != CANOPY_SUCCESS) goto fail;
-    S->fmean = mean_pressure_shape(S);
-    if (!(S->mer = meridian_alloc(&S->geo, &S->mat, &S->pr, &S->set, scene->errmsg))) goto fail;
+    material_init(&S->model.mat, S->units.scaled);
+    if (pressure_init(&S->model.pr, S->units.scaled, scene->errmsg) != CANOPY_SUCCESS) goto fail;
+    S->model.fmean = mean_pressure_shape(S);
+    if (!(S->model.mer = meridian_alloc(&S->model.geo, &S->model.mat, &S->model.pr, &S->model.set,
+                                        scene->errmsg)))
+        goto fail;
     S->setup_seconds = cpu_seconds_now() - t0;
     return S;
 fail:
@@ -190,16 +194,16 @@ fail:
 void canopy_solver_free(canopy_solver *S)
 {
     if (!S) return;
-    solution_free(&S->sol);
-    solution_free(&S->ring);
-    shooter_free(S->sh);
-    history_free(S->hist);
+    solution_free(&S->held.sol);
+    solution_free(&S->held.ring);
+    shooter_free(S->held.sh);
+    history_free(S->held.hist);
     march_free(S);
-    meridian_free(S->mer);
-    pressure_free(&S->pr);
-    geometry_free(&S->geo);
+    meridian_free(S->model.mer);
+    pressure_free(&S->model.pr);
+    geometry_free(&S->model.geo);
     canopy_scene_free(S->scene);
-    canopy_scene_free(S->scaled);
+    canopy_scene_free(S->units.scaled);
     free(S);
 }
 
@@ -215,15 +219,16 @@ double canopy_solver_setup_seconds(const canopy_solver *S)
 
 double canopy_solver_limit_load(const canopy_solver *S)
 {
-    return S && isfinite(S->limit_load) ? S->limit_load * S->stiff * S->len : NAN;
+    return S && isfinite(S->held.limit_load) ? S->held.limit_load * S->units.stiff * S->units.len
+                                             : NAN;
 }
 
 static void drop_solution(canopy_solver *S)
 {
-    S->have_solution = 0;
-    solution_free(&S->sol);
-    solution_free(&S->ring);
-    history_clear(S->hist);
+    S->held.have_solution = 0;
+    solution_free(&S->held.sol);
+    solution_free(&S->held.ring);
+    history_clear(S->held.hist);
 }
 
 void canopy_solver_reset(canopy_solver *S)
@@ -271,7 +276,7 @@ static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, dou
         cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
         kprev = k;
     }
-    int n = shoot_segments_for(S, cum[M - 1], 0.5 * S->set.growth_budget);
+    int n = shoot_segments_for(S, cum[M - 1], 0.5 * S->model.set.growth_budget);
     if (n < 4) n = 4;
     if (solution_alloc(sol, BC_APEX, n) != 0) {
         free(cum), free(sg);
@@ -300,7 +305,7 @@ static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, dou
    shooting from the apex down. */
 static int apex_cold(canopy_solver *S, double P)
 {
-    canopy_scene *hs = canopy_scene_clone(S->scaled);
+    canopy_scene *hs = canopy_scene_clone(S->units.scaled);
     if (!hs) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     hs->height = hs->z0 + hs->c * (1.0 - HOLE_FRACTION);
     hs->P = P;
@@ -318,7 +323,7 @@ static int apex_cold(canopy_solver *S, double P)
     st = canopy_solve(H, P, &hr);
     if (st == CANOPY_ELIMIT) {
         /* apex_start starts below it (H's units are this solver's scaled ones) */
-        S->limit_load = canopy_solver_limit_load(H);
+        S->held.limit_load = canopy_solver_limit_load(H);
         st = set_error(S->errmsg, st, "apex start: %s", canopy_solver_errmsg(H));
         goto done;
     }
@@ -357,16 +362,16 @@ static int apex_start(canopy_solver *S, double P)
     /* below the load first (beyond a limit load of the small-hole canopy:
        below that; P may also lie beyond this canopy's own, which the
        continuation up from there finds), then above (small loads) */
-    double below = st == CANOPY_ELIMIT ? 0.9 * S->limit_load : 0.5 * P;
+    double below = st == CANOPY_ELIMIT ? 0.9 * S->held.limit_load : 0.5 * P;
     for (int k = 0; k <= APEX_ANCHORS_UP; k++) {
         double Pa = k == 0 ? below : P * pow(4.0, k);
-        S->limit_load = NAN;
+        S->held.limit_load = NAN;
         if (apex_cold(S, Pa) != CANOPY_SUCCESS) continue;
         st = continuation_reach(S, P);
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
         if (k > 0) break;
     }
-    S->limit_load = NAN;
+    S->held.limit_load = NAN;
     drop_solution(S);
     return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
 }
@@ -377,37 +382,38 @@ static int apex_start(canopy_solver *S, double P)
    the same nodes in reverse, from F_E and p0 of the held root. */
 static int shoot_ring_down(canopy_solver *S)
 {
-    const solution *sol = &S->sol;
+    const solution *sol = &S->held.sol;
     int n = sol->nseg;
-    solution_free(&S->ring);
-    if (solution_alloc(&S->ring, BC_RING, n) != 0)
+    solution_free(&S->held.ring);
+    if (solution_alloc(&S->held.ring, BC_RING, n) != 0)
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     for (int k = 0; k <= n; k++)
-        S->ring.s[k] = sol->s[n - k];
+        S->held.ring.s[k] = sol->s[n - k];
     double yE[NY];
     int st = solution_sample(S, sol, NULL, 0, NULL, NULL, yE, S->errmsg);
-    if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->ring, S->errmsg);
+    if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->held.ring, S->errmsg);
     if (st == CANOPY_SUCCESS) {
         int iters;
-        S->ring.u[0] = yE[Y_F];
-        st = shoot_solve(S, S->sh, &S->ring, -1, S->set.max_iterations, NULL, &iters, S->errmsg);
-        S->newton_iterations += iters;
+        S->held.ring.u[0] = yE[Y_F];
+        st = shoot_solve(S, S->held.sh, &S->held.ring, -1, S->model.set.max_iterations, NULL,
+                         &iters, S->errmsg);
+        S->held.newton_iterations += iters;
     }
-    if (st != CANOPY_SUCCESS) solution_free(&S->ring);
+    if (st != CANOPY_SUCCESS) solution_free(&S->held.ring);
     return st;
 }
 
 /* The held root at P, post-processed into res and checked. */
 static int settle(canopy_solver *S, canopy_result *res)
 {
-    solution_free(&S->ring);
-    if (S->set.direction == SHOOT_RING && !S->apex) {
+    solution_free(&S->held.ring);
+    if (S->model.set.direction == SHOOT_RING && !S->model.apex) {
         int st = shoot_ring_down(S);
         if (st != CANOPY_SUCCESS) return st;
     }
     memset(res, 0, sizeof *res);
     int st = solution_results(S, res);
-    double tol = fmax(RESULT_RESIDUAL_RTOL * S->set.rtol, 1e-9);
+    double tol = fmax(RESULT_RESIDUAL_RTOL * S->model.set.rtol, 1e-9);
     if (st == CANOPY_SUCCESS && !(res->residual_norm <= tol))
         st = set_error(S->errmsg, CANOPY_ENOCONV,
                        "the converged unknowns leave a residual of %.3g at the end of the "
@@ -431,7 +437,7 @@ static int settle(canopy_solver *S, canopy_result *res)
 
 static int check_cold(canopy_solver *S, canopy_result *res)
 {
-    const double rtol = S->set.rtol, atol = S->set.atol, bound = canopy_verify_bound(S);
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol, bound = canopy_verify_bound(S);
     canopy_verify_info info;
     int st;
     for (int k = 0;; k++) {
@@ -446,10 +452,10 @@ static int check_cold(canopy_solver *S, canopy_result *res)
                            info.defect, bound, info.s);
             break;
         }
-        S->set.rtol *= REFINE_RTOL, S->set.atol *= REFINE_RTOL;
+        S->model.set.rtol *= REFINE_RTOL, S->model.set.atol *= REFINE_RTOL;
         solution g = {0};
-        if (meridian_set_tolerances(S->mer, S->set.rtol, S->set.atol) != 0 ||
-            solution_copy(&g, &S->sol) != 0) {
+        if (meridian_set_tolerances(S->model.mer, S->model.set.rtol, S->model.set.atol) != 0 ||
+            solution_copy(&g, &S->held.sol) != 0) {
             st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
             break;
         }
@@ -458,9 +464,9 @@ static int check_cold(canopy_solver *S, canopy_result *res)
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         if (st != CANOPY_SUCCESS) break;
     }
-    if (S->set.rtol != rtol) {
-        S->set.rtol = rtol, S->set.atol = atol;
-        if (meridian_set_tolerances(S->mer, rtol, atol) != 0 && st == CANOPY_SUCCESS)
+    if (S->model.set.rtol != rtol) {
+        S->model.set.rtol = rtol, S->model.set.atol = atol;
+        if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0 && st == CANOPY_SUCCESS)
             st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     return st;
@@ -482,12 +488,12 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
 {
     if (!(P > 0.0) || !isfinite(P))
         return set_error(S->errmsg, CANOPY_EINVAL, "load P = %g must be positive and finite", P);
-    double t0 = cpu_seconds_now(), Ps = in_units(P, S->stiff * S->len);
-    meridian_reset_stats(S->mer);
-    S->newton_iterations = 0;
+    double t0 = cpu_seconds_now(), Ps = in_units(P, S->units.stiff * S->units.len);
+    meridian_reset_stats(S->model.mer);
+    S->held.newton_iterations = 0;
     S->errmsg[0] = S->shot_err[0] = 0;
     int st;
-    if (S->set.method == METHOD_MARCH) {
+    if (S->model.set.method == METHOD_MARCH) {
         st = march_solve(S, Ps, res);
         if (st != CANOPY_SUCCESS) {
             char msg[ERRMSG_LEN];
@@ -500,13 +506,13 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         }
         return st;
     }
-    int cold = !S->have_solution;
-    if (cold && S->apex)
+    int cold = !S->held.have_solution;
+    if (cold && S->model.apex)
         st = apex_start(S, Ps);
     else
         st = continuation_reach(S, Ps);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
-    if (st == CANOPY_SUCCESS && cold && !S->apex) {
+    if (st == CANOPY_SUCCESS && cold && !S->model.apex) {
         st = check_cold(S, res);
         /* a spurious root at the target: the branch from the anchor loads */
         if (st == CANOPY_ENOCONV) {
@@ -521,23 +527,24 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
         drop_solution(S);
-        st = S->apex ? apex_start(S, Ps) : continuation_cold(S, Ps, 1);
+        st = S->model.apex ? apex_start(S, Ps) : continuation_cold(S, Ps, 1);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
-        if (st == CANOPY_SUCCESS && !S->apex) st = check_cold(S, res);
+        if (st == CANOPY_SUCCESS && !S->model.apex) st = check_cold(S, res);
         if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
     }
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg);
-        if (st == CANOPY_ELIMIT && isnan(S->limit_lt)) {
+        if (st == CANOPY_ELIMIT && isnan(S->held.limit_lt)) {
             set_error(S->errmsg, st, "P = %g exceeds the limit load %.10g of this canopy", P,
                       canopy_solver_limit_load(S));
         } else if (st == CANOPY_ELIMIT) {
-            double beta = asin(fmin(S->r0 * S->limit_lt / S->L, 1.0)) * 180.0 / M_PI;
+            double beta =
+                asin(fmin(S->model.r0 * S->held.limit_lt / S->model.L, 1.0)) * 180.0 / M_PI;
             set_error(S->errmsg, st,
                       "P = %g exceeds the limit load %.10g of this canopy (there lambda_theta0 = "
                       "%.6g, the cords at %.3g degrees from the axis)",
-                      P, canopy_solver_limit_load(S), S->limit_lt, beta);
+                      P, canopy_solver_limit_load(S), S->held.limit_lt, beta);
         } else {
             drop_solution(S);
             set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);
@@ -546,8 +553,8 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     }
     unscale_result(S, res);
     res->load = P; /* exactly the load asked for */
-    meridian_stats(S->mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
-    res->newton_iterations = S->newton_iterations;
+    meridian_stats(S->model.mer, &res->rhs_evaluations, &res->ode_steps, &res->shots);
+    res->newton_iterations = S->held.newton_iterations;
     res->cpu_seconds = cpu_seconds_now() - t0;
     return CANOPY_SUCCESS;
 }
@@ -580,12 +587,14 @@ int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result 
    T holds nothing). */
 static int transplant(canopy_solver *T, const canopy_solver *F, double P)
 {
-    if (!F->have_solution || F->apex != T->apex || F->sol.start == BC_RING) return CANOPY_EINVAL;
+    if (!F->held.have_solution || F->model.apex != T->model.apex || F->held.sol.start == BC_RING)
+        return CANOPY_EINVAL;
     solution g = {0};
-    if (solution_copy(&g, &F->sol) != 0)
+    if (solution_copy(&g, &F->held.sol) != 0)
         return set_error(T->errmsg, CANOPY_ENOMEM, "out of memory");
     /* lengths in units of L, stiffnesses in units of E (see the head of the file) */
-    const double kl = F->len / T->len, kE = F->stiff / T->stiff, ks = T->geo.S / F->geo.S;
+    const double kl = F->units.len / T->units.len, kE = F->units.stiff / T->units.stiff,
+                 ks = T->model.geo.S / F->model.geo.S;
     g.P = P;
     g.u[1] *= kE / kl; /* p0; u[0] (lambda_theta0 or lambda_a) has no unit */
     for (int k = 1; k < g.nseg; k++) {
@@ -594,7 +603,7 @@ static int transplant(canopy_solver *T, const canopy_solver *F, double P)
     }
     for (int k = 0; k <= g.nseg; k++)
         g.s[k] *= ks;
-    if (g.start == BC_SKIRT) g.s[0] = 0.0, g.s[g.nseg] = T->geo.S;
+    if (g.start == BC_SKIRT) g.s[0] = 0.0, g.s[g.nseg] = T->model.geo.S;
     drop_solution(T);
     int st = continuation_hold(T, &g);
     solution_free(&g);
@@ -606,14 +615,14 @@ static int transplant(canopy_solver *T, const canopy_solver *F, double P)
    work of that start counted in the result. */
 static int solve_from(canopy_solver *T, const canopy_solver *F, double P, canopy_result *res)
 {
-    if (F && T->set.method != METHOD_MARCH) {
+    if (F && T->model.set.method != METHOD_MARCH) {
         double t0 = cpu_seconds_now();
-        meridian_reset_stats(T->mer);
-        T->newton_iterations = 0;
-        int st = transplant(T, F, in_units(P, T->stiff * T->len));
+        meridian_reset_stats(T->model.mer);
+        T->held.newton_iterations = 0;
+        int st = transplant(T, F, in_units(P, T->units.stiff * T->units.len));
         long nrhs, nsteps, nshots;
-        meridian_stats(T->mer, &nrhs, &nsteps, &nshots);
-        int iters = T->newton_iterations;
+        meridian_stats(T->model.mer, &nrhs, &nsteps, &nshots);
+        int iters = T->held.newton_iterations;
         double cpu = cpu_seconds_now() - t0;
         if (st == CANOPY_SUCCESS && canopy_solve(T, P, res) == CANOPY_SUCCESS) {
             res->rhs_evaluations += nrhs, res->ode_steps += nsteps, res->shots += nshots;
@@ -686,7 +695,7 @@ static int shot_end(canopy_solver *S, double P, double lt0, double p, double *yE
     if (skirt_state(S, P, lt0, y0, NULL) != 0)
         return set_error(S->shot_err, CANOPY_EINTEGRATE,
                          "lambda_theta0 = %.6g puts the skirt outside the cords (rbar0 >= L)", lt0);
-    return meridian_segment(S->mer, p, 0.0, S->geo.S, y0, yE, sens, NULL, 0, NULL, NULL,
+    return meridian_segment(S->model.mer, p, 0.0, S->model.geo.S, y0, yE, sens, NULL, 0, NULL, NULL,
                             S->shot_err);
 }
 
@@ -697,11 +706,11 @@ static int system_reaction(void *user, const double *u, double *f, double *jac)
     double yE[NYS], dy0[3], y0[NY];
     int st = shot_end(S, r->P, u[0], r->p, yE, jac != NULL);
     if (st != CANOPY_SUCCESS) return st;
-    f[0] = yE[Y_RB] / S->geo.rE - 1.0;
+    f[0] = yE[Y_RB] / S->model.geo.rE - 1.0;
     if (jac) {
         skirt_state(S, r->P, u[0], y0, dy0);
         const double *Phi = yE + Y_PHI;
-        jac[0] = (Phi[0] * dy0[0] + Phi[1] * dy0[1] + Phi[2] * dy0[2]) / S->geo.rE;
+        jac[0] = (Phi[0] * dy0[0] + Phi[1] * dy0[1] + Phi[2] * dy0[2]) / S->model.geo.rE;
     }
     return CANOPY_SUCCESS;
 }
@@ -714,15 +723,16 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
                          "load P = %g and trial pressure %g must be positive and finite", P,
                          p_trial);
     S->errmsg[0] = S->shot_err[0] = 0;
-    reaction_sys r = {S, in_units(P, S->stiff * S->len), in_units(p_trial, S->stiff / S->len)};
+    reaction_sys r = {S, in_units(P, S->units.stiff * S->units.len),
+                      in_units(p_trial, S->units.stiff / S->units.len)};
     double u, scale = 1.0, fnorm, yE[NYS];
     int iters;
     newton *nw = newton_alloc(1, -1, -1, S->errmsg);
     int st = nw ? continuation_bracket(S, r.P, r.p, &u, NULL) : CANOPY_ESUNDIALS;
     if (st == CANOPY_SUCCESS)
         st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
-                          newton_steptol(S), S->set.stall_ftol, S->set.max_iterations, &iters,
-                          &fnorm, S->errmsg);
+                          newton_steptol(S), S->model.set.stall_ftol, S->model.set.max_iterations,
+                          &iters, &fnorm, S->errmsg);
     newton_free(nw);
     /* the trajectory Newton converged on (with sensitivities in the error
        control) */
@@ -734,6 +744,6 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
                          p_trial, msg);
     }
     *lambda_theta0 = u;
-    *reaction = 2.0 * M_PI * yE[Y_F] * sin(yE[Y_PHB]) * S->stiff * S->len;
+    *reaction = 2.0 * M_PI * yE[Y_F] * sin(yE[Y_PHB]) * S->units.stiff * S->units.len;
     return CANOPY_SUCCESS;
 }

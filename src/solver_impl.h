@@ -8,36 +8,51 @@
 
 /* ---- solver --------------------------------------------------------------------- */
 
-struct canopy_solver {
-    canopy_scene *scene;  /* the user's scene (user units) */
-    canopy_scene *scaled; /* the same in scaled units (see above) */
+/* The user's scene and the units of the scaled one (formulation.md section 7):
+   lengths in units of L, stiffness in units of the law's modulus E. */
+typedef struct {
+    canopy_scene *scaled; /* the user's scene in scaled units */
     double len, stiff;    /* the units: L and E of the user's scene */
-    geometry geo;         /* scaled */
-    material mat;
-    pressure pr;
-    solver_settings set;
-    meridian *mer;
-    double r0;    /* skirt radius (scaled) */
-    double L;     /* cord length (scaled: 1) */
-    double fmean; /* area-weighted mean of the pressure shape */
-    int apex;     /* a canopy without a hole */
-    /* the solution held (incremental loading) and the shooting state */
-    int have_solution;
-    solution sol;  /* the held root (from the skirt, or from the apex) */
-    solution ring; /* solver.direction = ring: the same root shot from the ring down */
     /* user callbacks seen through the scaling */
     canopy_material_law user_law;
     canopy_shape_fn user_shape;
     void *user_shape_data;
+} units;
+
+/* The problem in scaled units: the models every layer reads. */
+typedef struct {
+    geometry geo;
+    material mat;
+    pressure pr;
+    solver_settings set;
+    meridian *mer; /* the integrator of one segment */
+    double r0;     /* skirt radius */
+    double L;      /* cord length (1) */
+    double fmean;  /* area-weighted mean of the pressure shape */
+    int apex;      /* a canopy without a hole */
+} model;
+
+/* What the solver holds between solves (incremental loading). */
+typedef struct {
+    int have_solution;
+    solution sol;  /* the held root (from the skirt, or from the apex) */
+    solution ring; /* solver.direction = ring: the same root shot from the ring down */
     struct shooter *sh;
     struct history *hist;
-    double limit_load; /* scaled; NAN unless the last solve ended at a limit load */
+    double limit_load; /* NAN unless the last solve ended at a limit load */
     double limit_lt;   /* lambda_theta0 there */
     int newton_iterations;
-    double setup_seconds; /* CPU time of canopy_solver_alloc */
+} held;
+
+struct canopy_solver {
+    canopy_scene *scene; /* the user's scene (user units) */
+    units units;
+    model model;
+    held held;
+    struct march_state *march; /* march.c */
+    double setup_seconds;      /* CPU time of canopy_solver_alloc */
     char errmsg[ERRMSG_LEN];
     char shot_err[ERRMSG_LEN];
-    struct march_state *march; /* march.c */
 };
 
 #endif /* CANOPY_SOLVER_IMPL_H */
