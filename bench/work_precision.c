@@ -10,9 +10,14 @@
  * usage: work_precision [--out docs/performance.md] [--data out/data/work_precision.dat]
  *                       [--scenes DIR] [--max-steps M] [--quick]
  *        work_precision --profile-loop N [--scenes DIR]
+ *        work_precision --cases FILE [--scenes DIR]
+ *        work_precision --build-times [--scenes DIR]
  *
  * --profile-loop makes N cold CVODE solves of parabolic_hole at P = 0.3 and
  * nothing else, for perf record (bench/run.sh appends the profile).
+ * --cases writes canopy's side of the comparison with scipy's solve_bvp
+ * (bench/peers/solve_bvp.py) and --build-times the timings that compare two
+ * SUNDIALS builds; see write_cases and build_times.
  *
  * The markdown report goes to --out (stdout if absent), the data file (one row
  * per run, columns named in its header) to --data.
@@ -391,10 +396,110 @@ static void fmt_err(char *buf, size_t n, double e)
         snprintf(buf, n, "%.1e", e);
 }
 
+/* --cases FILE: canopy's side of the comparison with scipy's solve_bvp
+   (bench/peers/solve_bvp.py, issue #13) on parabolic_hole: cold solves at
+   CASE_P and the 20-load uniform sweep 0.05 ... 2.5 (each load from the one
+   before, canopy_sweep), at rtol 1e-12 (the reference, atol 1e-14) and at
+   CASE_RTOLS (atol = rtol / 100). One row per solve:
+     case P rtol cpu_seconds p lambda_theta0 max_Ns status shots
+   cold rows: median CPU time of repeated cold solves (timed_solve); sweep
+   rows: each load's step time, from the sweep whose total is the median of
+   SWEEP_REPEATS; status 0 = converged. bench/peers/compare.py reads it. */
+static const double CASE_P[] = {0.01, 0.1, 0.4, 1.0};
+static const double CASE_RTOLS[] = {1e-12, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
+#define NCASE_P (sizeof CASE_P / sizeof CASE_P[0])
+#define NCASE_RTOLS (sizeof CASE_RTOLS / sizeof CASE_RTOLS[0])
+#define CASE_SWEEP_N 20
+
+static int write_cases(const char *path, const char *dir)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "work_precision: cannot open %s\n", path);
+        return 1;
+    }
+    char err[ERRMSG_LEN];
+    fprintf(f, "# canopy on parabolic_hole (bench/work_precision --cases); rtol 1e-12 is the "
+               "reference\n# case P rtol cpu_seconds p lambda_theta0 max_Ns status shots\n");
+    for (size_t j = 0; j < NCASE_RTOLS; j++) {
+        char rt[32], at[32];
+        snprintf(rt, sizeof rt, "%g", CASE_RTOLS[j]);
+        snprintf(at, sizeof at, "%g", CASE_RTOLS[j] * 1e-2);
+        const char *kv[] = {"solver.rtol", rt, "solver.atol", at, NULL};
+        for (size_t i = 0; i < NCASE_P; i++) {
+            canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", kv, err, sizeof err);
+            run_row row = {0};
+            int ok = sc && timed_solve(sc, CASE_P[i], &row, err, sizeof err) == 0;
+            canopy_scene_free(sc);
+            if (ok)
+                fprintf(f, "cold %.17g %g %.6e %.17g %.17g %.17g 0 %ld\n", CASE_P[i],
+                        CASE_RTOLS[j], row.seconds, row.r.pressure, row.r.lambda_theta0,
+                        row.r.max_Ns, row.r.shots);
+            else
+                fprintf(f, "cold %.17g %g nan nan nan nan 1 0\n", CASE_P[i], CASE_RTOLS[j]);
+        }
+        double loads[CASE_SWEEP_N], t[SWEEP_REPEATS][CASE_SWEEP_N], total[SWEEP_REPEATS];
+        canopy_result res[CASE_SWEEP_N];
+        int status[CASE_SWEEP_N];
+        for (int i = 0; i < CASE_SWEEP_N; i++)
+            loads[i] = 0.05 + (2.5 - 0.05) * i / (CASE_SWEEP_N - 1);
+        for (int r = 0; r < SWEEP_REPEATS; r++)
+            total[r] = timed_sweep(dir, "parabolic_hole.ini", kv, loads, CASE_SWEEP_N, res,
+                                   status, t[r]);
+        int best = 0; /* the sweep whose total is the median */
+        for (int r = 0; r < SWEEP_REPEATS; r++) {
+            int below = 0;
+            for (int q = 0; q < SWEEP_REPEATS; q++)
+                below += total[q] < total[r];
+            if (below == SWEEP_REPEATS / 2) best = r;
+        }
+        for (int i = 0; i < CASE_SWEEP_N; i++) {
+            if (status[i] == CANOPY_SUCCESS)
+                fprintf(f, "sweep%d %.17g %g %.6e %.17g %.17g %.17g 0 %ld\n", CASE_SWEEP_N,
+                        loads[i], CASE_RTOLS[j], t[best][i], res[i].pressure,
+                        res[i].lambda_theta0, res[i].max_Ns, res[i].shots);
+            else
+                fprintf(f, "sweep%d %.17g %g %.6e nan nan nan 1 0\n", CASE_SWEEP_N, loads[i],
+                        CASE_RTOLS[j], t[best][i]);
+        }
+        fflush(f);
+        fprintf(stderr, "   cases: rtol %g done\n", CASE_RTOLS[j]);
+    }
+    fclose(f);
+    return 0;
+}
+
+/* --build-times: the three timings that compare two SUNDIALS builds at the
+   default settings (bench/run.sh --sundials): the 100-load sweep 0.05 ... 2.5
+   (median of SWEEP_REPEATS) and cold solves at P = 0.01 and 1 (timed_solve),
+   on parabolic_hole. Prints "name seconds" lines. */
+static int build_times(const char *dir)
+{
+    enum { N = 100 };
+    char err[ERRMSG_LEN];
+    double loads[N], t[SWEEP_REPEATS];
+    int status[N];
+    for (int i = 0; i < N; i++)
+        loads[i] = 0.05 + (2.5 - 0.05) * i / (N - 1);
+    for (int r = 0; r < SWEEP_REPEATS; r++)
+        t[r] = timed_sweep(dir, "parabolic_hole.ini", NULL, loads, N, NULL, status, NULL);
+    printf("sweep100 %.6e %d\n", median(t, SWEEP_REPEATS), count_failed(status, N));
+    const double Ps[] = {0.01, 1.0};
+    for (int i = 0; i < 2; i++) {
+        canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
+        run_row row = {0};
+        int ok = sc && timed_solve(sc, Ps[i], &row, err, sizeof err) == 0;
+        canopy_scene_free(sc);
+        printf("cold%g %.6e %d\n", Ps[i], ok ? row.seconds : NAN, !ok);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *out = NULL, *data = NULL, *dir = "examples/scenes";
-    int max_M = 1000000, quick = 0, profile_loop = 0;
+    const char *cases = NULL;
+    int max_M = 1000000, quick = 0, profile_loop = 0, times = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--out") && i + 1 < argc)
             out = argv[++i];
@@ -406,17 +511,24 @@ int main(int argc, char **argv)
             max_M = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--profile-loop") && i + 1 < argc)
             profile_loop = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--cases") && i + 1 < argc)
+            cases = argv[++i];
+        else if (!strcmp(argv[i], "--build-times"))
+            times = 1;
         else if (!strcmp(argv[i], "--quick"))
             quick = 1, max_M = 10000;
         else {
             fprintf(stderr,
                     "usage: %s [--out FILE.md] [--data FILE.dat] [--scenes DIR] [--max-steps M] "
-                    "[--quick]\n",
-                    argv[0]);
+                    "[--quick]\n       %s --cases FILE [--scenes DIR]\n"
+                    "       %s --build-times [--scenes DIR]\n",
+                    argv[0], argv[0], argv[0]);
             return 2;
         }
     }
     char err[ERRMSG_LEN], b1[32], b2[32], b3[32], b4[32];
+    if (cases) return write_cases(cases, dir);
+    if (times) return build_times(dir);
     if (profile_loop > 0) {
         canopy_scene *sc = load_scene(dir, "parabolic_hole.ini", NULL, err, sizeof err);
         canopy_solver *s = sc ? canopy_solver_alloc(sc) : NULL;
