@@ -6,17 +6,99 @@
 # random-scene benchmark (bench/random_scenes, 500 seeds, 100 with --quick)
 # rewrites the section "Random scenes" of docs/hard_cases.md.
 #
-# usage: bench/run.sh [BUILD_DIR] [--quick]
+# In between (issue #13): canopy against scipy's solve_bvp
+# (bench/peers/solve_bvp.py, run with /usr/bin/python3 if it has scipy,
+# otherwise skipped with a note) on parabolic_hole, cold at P = 0.01, 0.1,
+# 0.4, 1 and the 20-load sweep; bench/peers/compare.py appends the section
+# "canopy against scipy solve_bvp" to docs/performance.md and writes
+# out/data/work_precision_peer.dat (second panel of the figure). With
+# --sundials PREFIX (a SUNDIALS built by .ci/sundials-source.sh PREFIX),
+# canopy is built a second time in build-sundials-opt against it, and a
+# table compares both builds (100-load sweep, cold P = 0.01 and 1).
+#
+# usage: bench/run.sh [BUILD_DIR] [--quick] [--sundials PREFIX]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 shift || true
 cd "$root"
+# --sundials PREFIX is ours; the rest goes to work_precision.
+sundials=""
+wp_args=()
+quick=0
+while [ $# -gt 0 ]; do
+    case $1 in
+    --sundials)
+        sundials=$(cd "$2" && pwd)
+        shift 2
+        ;;
+    *)
+        [ "$1" = --quick ] && quick=1
+        wp_args+=("$1")
+        shift
+        ;;
+    esac
+done
 cmake -S . -B "$build" >/dev/null
 cmake --build "$build" -j2 --target work_precision >/dev/null
 mkdir -p out/data out/figures docs
 "$build/bench/work_precision" --scenes examples/scenes --out docs/performance.md \
-    --data out/data/work_precision.dat "$@"
+    --data out/data/work_precision.dat ${wp_args[@]+"${wp_args[@]}"}
+
+# canopy against scipy's solve_bvp (issue #13 goal 3).
+rm -f out/data/work_precision_peer.dat
+if /usr/bin/python3 -c 'import scipy.integrate' 2>/dev/null; then
+    echo "== canopy against solve_bvp" >&2
+    peer_tols=1e-3,1e-4,1e-5,1e-6,1e-7,1e-8
+    [ "$quick" = 1 ] && peer_tols=1e-3,1e-5,1e-7
+    "$build/bench/work_precision" --scenes examples/scenes --cases out/data/cases_canopy.dat
+    /usr/bin/python3 bench/peers/solve_bvp.py examples/scenes/parabolic_hole.ini \
+        --tols "$peer_tols" >out/data/cases_solve_bvp.dat 2>out/data/cases_solve_bvp.log
+    /usr/bin/python3 bench/peers/compare.py out/data/cases_canopy.dat \
+        out/data/cases_solve_bvp.dat --md out/data/solve_bvp.md \
+        --data out/data/work_precision_peer.dat
+    cat out/data/solve_bvp.md >>docs/performance.md
+else
+    echo "solve_bvp peer skipped: /usr/bin/python3 with scipy not found" >&2
+    printf '## canopy against scipy solve_bvp\n\nNot measured in this run: %s\n\n' \
+        "/usr/bin/python3 with scipy not found (Debian: apt-get install python3-scipy)." \
+        >>docs/performance.md
+fi
+
+# Debian's SUNDIALS against an optimised build of the same source (issue #13 goal 5).
+{
+    echo "## Two SUNDIALS builds"
+    echo
+    if [ -n "$sundials" ]; then
+        echo "==  canopy against the SUNDIALS in $sundials (build-sundials-opt)" >&2
+        cmake -S . -B build-sundials-opt -DCMAKE_PREFIX_PATH="$sundials" \
+            -DCMAKE_BUILD_TYPE="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")" \
+            >/dev/null
+        cmake --build build-sundials-opt -j2 --target work_precision >/dev/null
+        "$build/bench/work_precision" --scenes examples/scenes --build-times >out/data/times_debian.txt
+        build-sundials-opt/bench/work_precision --scenes examples/scenes --build-times \
+            >out/data/times_opt.txt
+        echo "Debian's packaged SUNDIALS 6.4.1 (built without optimisation: its debian/rules"
+        echo "passes -DCMAKE_C_FLAGS=-fcommon, which replaces dpkg's -O2) against the same source"
+        echo "(\`apt-get source sundials\`) built with -DCMAKE_BUILD_TYPE=Release by"
+        echo "\`.ci/sundials-source.sh PREFIX\`; canopy itself is the same build type in both"
+        echo "(\`bench/run.sh --sundials PREFIX\`). Default settings, parabolic_hole, CPU seconds"
+        echo "(sweep: median of 5; cold: median of repeated cold solves)."
+        echo
+        echo "| run | Debian SUNDIALS s | Release SUNDIALS s | speed-up |"
+        echo "|---|---|---|---|"
+        join <(sort out/data/times_debian.txt) <(sort out/data/times_opt.txt) |
+            awk '{ name = $1 == "sweep100" ? "100-load sweep 0.05 ... 2.5" : \
+                   $1 == "cold0.01" ? "cold solve P = 0.01" : "cold solve P = 1";
+                   printf "| %s | %.3g | %.3g | %.2f |\n", name, $2, $4, $2 / $4 }'
+    else
+        echo "Not measured in this run: \`.ci/sundials-source.sh PREFIX\` builds CVODE and"
+        echo "KINSOL from Debian's source package with optimisation, and"
+        echo "\`bench/run.sh --sundials PREFIX\` compares both builds here."
+    fi
+    echo
+} >>docs/performance.md
+
 if command -v gnuplot >/dev/null; then
     gnuplot plots/work_precision.gp
 fi
@@ -49,9 +131,7 @@ fi
 # The result replaces the section between the random-scenes markers of
 # docs/hard_cases.md (not performance.md: it is about robustness, not speed).
 nrandom=500
-for arg in "$@"; do
-    if [ "$arg" = --quick ]; then nrandom=100; fi
-done
+if [ "$quick" = 1 ]; then nrandom=100; fi
 cmake --build "$build" -j2 --target random_scenes >/dev/null
 "$build/bench/random_scenes" "$nrandom" --data tests/data --quiet \
     --markdown out/data/random_scenes.md >out/data/random_scenes.txt

@@ -33,15 +33,28 @@ How solve_bvp is used (as well as we can):
     angle), λθ0 = 1, p̂ from the small-load limit p = P / (π (r0² - r_E²))
     (formulation.md section 4.4), and q from the axial equilibrium
     2π F sin φ̄ = P - π p (r0² - r̄²) with that p, floored at 5 % of q(C);
-  * where a cold start fails, continuation in log P: down (or up) from the
-    nearest load of P_ANCHOR that converges cold, each step from the previous
-    solution and its mesh, the step halved after a failure; the time counted
-    includes every failed attempt and the whole continuation;
-  * in a sweep each load starts from the previous load's solution and mesh;
-  * the wrinkle switch max(g, 0) is exact by default (its derivative the
-    Heaviside step, as canopy's zone test); `--smooth W` replaces it by the
-    smooth maximum (g + sqrt(g² + δ²)) / 2 with δ = W · E_θ h, whose error
-    in the solution is measured by comparing both.
+  * a cold start is tried from that guess (giving up at COLD_TRY_NODES
+    nodes); where it fails, continuation in log P from the nearest load of
+    P_ANCHOR that converges cold, at the loose CONT_TOL, each step from the
+    previous solution, the step halved after a failure (each step gives up at
+    STEP_GROWTH times the previous mesh); the solution at P is then tightened
+    to the requested tol by factors of 100. The time counted includes every
+    failed attempt and the whole continuation;
+  * warm starts (sweep and continuation) use the previous solution's
+    interpolant on a uniform mesh of a quarter of its nodes: solve_bvp never
+    removes nodes, and the old mesh made the 20-load sweep 25 times slower
+    at tol 1e-8;
+  * the wrinkle switch max(g, 0) makes solve_bvp struggle: with the exact
+    switch (`--smooth 0`; its derivative the Heaviside step, as canopy's
+    zone test) it converged at P = 0.1 and 1 up to tol 1e-8 and at P = 0.01 up
+    to tol 1e-6 (to err p 5e-11 at P = 1, tol 1e-8), but at tol 1e-8 and
+    P = 0.01 it
+    refines without end at the zone start s_B (mesh spacing 1e-12 there,
+    mesh caps of 1e4 and 4e4 nodes both exceeded). By default (`--smooth
+    auto`) the switch is the smooth maximum (g + sqrt(g² + δ²)) / 2 with
+    δ = W E_θ h, W = SMOOTH_C sqrt(tol) = 3e-3 sqrt(tol): its bias in p and
+    λθ0, measured as about C W² with C <= 500 (P = 0.01; 30 at P = 1), is
+    about 5e-3 tol, below the collocation error. `--smooth W` fixes W.
 
 The undeformed meridian: the parabola r = a z² + b z + c (scene shape
 `parabola`) with closed-form arclength s(z); z(s) is tabulated at 4097
@@ -57,8 +70,9 @@ step, the first including its cold start); status 0 = converged. max_Ns is
 the maximum of F / r over the collocation solution's C¹ interpolant (every
 mesh node, refined by a bounded scalar search around the largest).
 
-usage: solve_bvp.py SCENE [--cold P,P,...] [--sweep FROM:TO:N] [--tols T,T,...]
-                          [--smooth W] [--repeat-seconds X] [--verbose]
+usage: solve_bvp.py SCENE [--set SECTION.KEY=VALUE]... [--cold P,P,...]
+                          [--sweep FROM:TO:N] [--tols T,T,...] [--smooth auto|W]
+                          [--staged] [--repeat-seconds X] [--verbose]
 """
 import argparse
 import configparser
