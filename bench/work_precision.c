@@ -432,9 +432,9 @@ static int write_cases(const char *path, const char *dir)
             int ok = sc && timed_solve(sc, CASE_P[i], &row, err, sizeof err) == 0;
             canopy_scene_free(sc);
             if (ok)
-                fprintf(f, "cold %.17g %g %.6e %.17g %.17g %.17g 0 %ld\n", CASE_P[i],
-                        CASE_RTOLS[j], row.seconds, row.r.pressure, row.r.lambda_theta0,
-                        row.r.max_Ns, row.r.shots);
+                fprintf(f, "cold %.17g %g %.6e %.17g %.17g %.17g 0 %ld\n", CASE_P[i], CASE_RTOLS[j],
+                        row.seconds, row.r.pressure, row.r.lambda_theta0, row.r.max_Ns,
+                        row.r.shots);
             else
                 fprintf(f, "cold %.17g %g nan nan nan nan 1 0\n", CASE_P[i], CASE_RTOLS[j]);
         }
@@ -444,8 +444,8 @@ static int write_cases(const char *path, const char *dir)
         for (int i = 0; i < CASE_SWEEP_N; i++)
             loads[i] = 0.05 + (2.5 - 0.05) * i / (CASE_SWEEP_N - 1);
         for (int r = 0; r < SWEEP_REPEATS; r++)
-            total[r] = timed_sweep(dir, "parabolic_hole.ini", kv, loads, CASE_SWEEP_N, res,
-                                   status, t[r]);
+            total[r] =
+                timed_sweep(dir, "parabolic_hole.ini", kv, loads, CASE_SWEEP_N, res, status, t[r]);
         int best = 0; /* the sweep whose total is the median */
         for (int r = 0; r < SWEEP_REPEATS; r++) {
             int below = 0;
@@ -456,8 +456,8 @@ static int write_cases(const char *path, const char *dir)
         for (int i = 0; i < CASE_SWEEP_N; i++) {
             if (status[i] == CANOPY_SUCCESS)
                 fprintf(f, "sweep%d %.17g %g %.6e %.17g %.17g %.17g 0 %ld\n", CASE_SWEEP_N,
-                        loads[i], CASE_RTOLS[j], t[best][i], res[i].pressure,
-                        res[i].lambda_theta0, res[i].max_Ns, res[i].shots);
+                        loads[i], CASE_RTOLS[j], t[best][i], res[i].pressure, res[i].lambda_theta0,
+                        res[i].max_Ns, res[i].shots);
             else
                 fprintf(f, "sweep%d %.17g %g %.6e nan nan nan 1 0\n", CASE_SWEEP_N, loads[i],
                         CASE_RTOLS[j], t[best][i]);
