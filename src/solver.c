@@ -422,6 +422,44 @@ static int settle(canopy_solver *S, canopy_result *res)
     return st;
 }
 
+static int set_tolerances(canopy_solver *S, double rtol, double atol)
+{
+    S->model.set.rtol = rtol, S->model.set.atol = atol;
+    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    return CANOPY_SUCCESS;
+}
+
+/* The held root solved again (at changed tolerances). */
+static int hold_again(canopy_solver *S)
+{
+    solution g = {0};
+    if (solution_copy(&g, &S->held.sol) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    int st = continuation_hold(S, &g);
+    solution_free(&g);
+    return st;
+}
+
+/* A cold start, at tolerances no looser than COLD_RTOL: at loose ones the
+   integration error of single shooting's long trajectories defeats Newton
+   and the start goes a long way round (a 20-load sweep from P = 0.05 took
+   twice the shots at rtol 1e-4 as at 1e-8); the root found is then solved
+   again at the scene's tolerances. */
+#define COLD_RTOL 1e-8
+
+static int cold_start(canopy_solver *S, double Ps)
+{
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    if (!(rtol > COLD_RTOL) || S->model.set.method == METHOD_MARCH)
+        return S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
+    int st = set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
+    if (st == CANOPY_SUCCESS) st = S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
+    int back = set_tolerances(S, rtol, atol);
+    if (st == CANOPY_SUCCESS) st = back;
+    return st == CANOPY_SUCCESS ? hold_again(S) : st;
+}
+
 /* A cold start can end on
    a root of the shooting equations whose meridian does not satisfy the ODE
    between the nodes to the tolerance (boundary layers, spurious branches):
@@ -452,22 +490,14 @@ static int check_cold(canopy_solver *S, canopy_result *res)
                            info.defect, bound, info.s);
             break;
         }
-        S->model.set.rtol *= REFINE_RTOL, S->model.set.atol *= REFINE_RTOL;
-        solution g = {0};
-        if (meridian_set_tolerances(S->model.mer, S->model.set.rtol, S->model.set.atol) != 0 ||
-            solution_copy(&g, &S->held.sol) != 0) {
-            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-            break;
-        }
-        st = continuation_hold(S, &g);
-        solution_free(&g);
+        st = set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
+        if (st == CANOPY_SUCCESS) st = hold_again(S);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         if (st != CANOPY_SUCCESS) break;
     }
     if (S->model.set.rtol != rtol) {
-        S->model.set.rtol = rtol, S->model.set.atol = atol;
-        if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0 && st == CANOPY_SUCCESS)
-            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        int back = set_tolerances(S, rtol, atol);
+        if (st == CANOPY_SUCCESS) st = back;
     }
     return st;
 }
@@ -507,10 +537,7 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         return st;
     }
     int cold = !S->held.have_solution;
-    if (cold && S->model.apex)
-        st = apex_start(S, Ps);
-    else
-        st = continuation_reach(S, Ps);
+    st = cold ? cold_start(S, Ps) : continuation_reach(S, Ps);
     if (st == CANOPY_SUCCESS) st = settle(S, res);
     if (st == CANOPY_SUCCESS && cold && !S->model.apex) {
         st = check_cold(S, res);
