@@ -467,8 +467,8 @@ static int cold_start(canopy_solver *S, double Ps)
    rejected above canopy_verify_bound. A defect not far above the bound is
    the integration's own error where the trajectories are sensitive: the
    root is solved again at tolerances REFINE_RTOL times tighter (at most
-   REFINE_TIMES times) and checked again. Not without a hole: the apex cap
-   is not a solution of the ODE (its error is of order apex_eps_phi^2). */
+   REFINE_TIMES times) and checked again; the solver then keeps them. Not without a hole: the apex
+   cap is not a solution of the ODE (its error is of order apex_eps_phi^2). */
 #define REFINE_RTOL 0.1
 #define REFINE_TIMES 2
 #define REFINE_DEFECT 1e3
@@ -495,10 +495,9 @@ static int check_cold(canopy_solver *S, canopy_result *res)
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         if (st != CANOPY_SUCCESS) break;
     }
-    if (S->model.set.rtol != rtol) {
-        int back = set_tolerances(S, rtol, atol);
-        if (st == CANOPY_SUCCESS) st = back;
-    }
+    /* a root accepted at tighter tolerances keeps them: its profile (and
+       the solves that follow from it) are sampled with them */
+    if (S->model.set.rtol != rtol && st != CANOPY_SUCCESS) set_tolerances(S, rtol, atol);
     return st;
 }
 
@@ -572,6 +571,14 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
                       "P = %g exceeds the limit load %.10g of this canopy (there lambda_theta0 = "
                       "%.6g, the cords at %.3g degrees from the axis)",
                       P, canopy_solver_limit_load(S), S->held.limit_lt, beta);
+        } else if (S->model.pr.dist != PRES_UNIFORM && S->model.fmean <= 0.0) {
+            drop_solution(S);
+            set_error(S->errmsg, st,
+                      "no solution at P = %g: the pressure table pushes the undeformed canopy "
+                      "towards the load (its axial resultant on the undeformed meridian is %.3g "
+                      "times that of uniform pressure): near the undeformed shape an equilibrium "
+                      "would need p < 0, and none was found away from it: %s",
+                      P, S->model.fmean, msg);
         } else {
             drop_solution(S);
             set_error(S->errmsg, st, "no solution at P = %g: %s", P, msg);

@@ -89,15 +89,16 @@ static canopy_scene *scene_of_desc(const char *desc, key_factor_fn scale, double
 
 /* Each converged scene must pass its a-posteriori check (a wrong answer is
    never acceptable); of the scenes that fail, each must say why, and together
-   they may be at most RANDOM_MAX_FAILED of RANDOM_COUNT. The issue asks for
+   they may be at most RANDOM_MAX_FAILED of RANDOM_COUNT. A scene beyond a
+   limit load is not a failure if the same scene converges at 0.98 of it. The issue asks for
    99 %; what the solver reaches today is in docs/hard_cases.md, and this
    bound keeps it from getting worse. */
-#define RANDOM_MAX_FAILED 4
+#define RANDOM_MAX_FAILED 1
 
 START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
 {
     char failures[8192] = "";
-    int failed = 0;
+    int failed = 0, nlimit = 0;
     for (int i = 0; i < RANDOM_COUNT; i++) {
         unsigned long long seed = RANDOM_FIRST + (unsigned long long)i;
         canopy_scene *sc = canopy_scene_alloc();
@@ -112,7 +113,20 @@ START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
             const char *msg = canopy_solver_errmsg(s);
             ck_assert_msg(strstr(msg, "P = ") != NULL, "seed %llu: the message names no load: %s",
                           seed, msg);
-            if (!documented(msg)) {
+            /* beyond a limit load: a physical end of the branch, if the
+               same scene converges at 0.98 of it */
+            int limit_ok = 0;
+            if (st == CANOPY_ELIMIT) {
+                double Pl = canopy_solver_limit_load(s);
+                canopy_solver *t = canopy_solver_alloc(sc);
+                canopy_result rl;
+                limit_ok = t && canopy_solve(t, 0.98 * Pl, &rl) == CANOPY_SUCCESS;
+                canopy_solver_free(t);
+                ck_assert_msg(limit_ok, "seed %llu: no solution at 0.98 of the limit load %.10g",
+                              seed, Pl);
+                nlimit++;
+            }
+            if (!limit_ok && !documented(msg)) {
                 size_t len = strlen(failures);
                 snprintf(failures + len, sizeof failures - len,
                          "\n  seed %llu (%s): %s: %s\n    %s", seed, random_scene_family(seed),
@@ -132,6 +146,8 @@ START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
         canopy_solver_free(s);
         canopy_scene_free(sc);
     }
+    fprintf(stderr, "random scenes: %d of %d beyond a limit load, %d failed%s\n", nlimit,
+            RANDOM_COUNT, failed, failures);
     ck_assert_msg(failed <= RANDOM_MAX_FAILED, "%d of %d random scenes failed (at most %d):%s",
                   failed, RANDOM_COUNT, RANDOM_MAX_FAILED, failures);
 }
