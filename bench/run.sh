@@ -47,11 +47,11 @@ mkdir -p out/data out/figures docs
 
 # canopy against scipy's solve_bvp (issue #13 goal 3).
 rm -f out/data/work_precision_peer.dat
+"$build/bench/work_precision" --scenes examples/scenes --cases out/data/cases_canopy.dat
 if /usr/bin/python3 -c 'import scipy.integrate' 2>/dev/null; then
     echo "== canopy against solve_bvp" >&2
     peer_tols=1e-3,1e-4,1e-5,1e-6,1e-7,1e-8
     [ "$quick" = 1 ] && peer_tols=1e-3,1e-5,1e-7
-    "$build/bench/work_precision" --scenes examples/scenes --cases out/data/cases_canopy.dat
     /usr/bin/python3 bench/peers/solve_bvp.py examples/scenes/parabolic_hole.ini \
         --tols "$peer_tols" >out/data/cases_solve_bvp.dat 2>out/data/cases_solve_bvp.log
     /usr/bin/python3 bench/peers/compare.py out/data/cases_canopy.dat \
@@ -98,6 +98,14 @@ fi
     fi
     echo
 } >>docs/performance.md
+
+# The numbers behind each goal of issue #13 (bench/goals.py).
+cmake --build "$build" -j2 --target canopy_cli >/dev/null
+peer_md=out/data/solve_bvp.md
+[ -s out/data/work_precision_peer.dat ] || peer_md=
+python3 bench/goals.py "$build/canopy" out/data/cases_canopy.dat --report docs/performance.md \
+    ${peer_md:+--peer "$peer_md"} >out/data/goals.md
+cat out/data/goals.md >>docs/performance.md
 
 if command -v gnuplot >/dev/null; then
     gnuplot plots/work_precision.gp
