@@ -20,11 +20,14 @@
  * lambda_theta(E) - 1 on the curve of zero reaction is scanned in
  * lambda_theta0 by small steps outwards from 1 (wide steps jump over the
  * narrow windows in which it changes sign) for a sign change between two
- * genuine trajectories, then Newton. Where single shooting cannot resolve
- * the ring condition at the target (its sensitivity times the rounding
- * error exceeds the stall tolerance), an anchor load where it can is sought
- * just above the target, then among loads of the order of the scene's own
- * unit E L, then just below; the continuation goes from there. A pressure
+ * genuine trajectories (a sign change next to a broken one is bisected
+ * until it is one, or shown to be a jump), refined on log(rbar_E / r_E),
+ * then Newton. Where single shooting cannot resolve the ring condition at
+ * the target (its sensitivity times the rounding error comes within
+ * COLD_MARGIN of the stall tolerance), or its root fails the a-posteriori
+ * check (solver.c), an anchor load where it can is sought just above the
+ * target, then among loads of the order of the scene's own unit E L, then
+ * just below; the continuation goes from there. A pressure
  * table that defeats all of this is reached by a homotopy from uniform
  * pressure, where the curve of zero reaction is exact.
  */
@@ -34,9 +37,9 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 /* Cold bracket: first and largest step in lambda_theta0, smallest
    lambda_theta0, and the ring residual at which the bracket hands over to
@@ -53,7 +56,8 @@
    then loads of the order of the scene's own unit E L (strains of order 0.1
    to 1, where single shooting is best conditioned), then just below. */
 static const double ANCHOR_NEAR[] = {2.0, 4.0, 0.5, 0.25};
-/* Below this load (in units of E L) the near anchors above are skipped. */
+/* Below this load (in units of E L) the pressure homotopy tries no lower
+   loads (pressure_homotopy). */
 #define ANCHOR_FAR_BELOW (1.0 / 64)
 static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8.0};
 /* Continuations from anchors tried before the cold start gives up. */
