@@ -46,6 +46,9 @@
    canopy_verify_bound is checked again on a profile REFINE times finer. */
 #define REFINE_ABOVE 0.1
 #define REFINE 100
+/* Gauss-Newton passes on p0 when the check fails with p0 from the axial
+   balance (non-uniform pressure, see check). */
+#define FIT_PASSES 2
 
 static const char *const component_names[NY] = {"rbar", "zbar", "phibar", "F"};
 
@@ -139,20 +142,31 @@ typedef struct {
     size_t n_fine;        /* points of the finer profile */
     canopy_profile *fine; /* made when first needed */
     const double *g;      /* quadrature samples of J on the coarse profile */
+    int fit;              /* accumulate the least-squares correction of p0 */
+    double rr, rpsi;      /* sum psi^2 and sum mismatch * psi (scaled) */
 } vctx;
 
 /* Integrates the interval [s_i, s_{i+1}] of profile p from its state at s_i
    with pressure p0: *d the largest scaled mismatch at s_{i+1}, *comp its
    component, *Jpart the pressure force -Delta(F sin phibar) / p0. */
-static int interval(const vctx *c, const canopy_profile *p, size_t i, double p0, double *d,
-                    int *comp, double *Jpart, char *why)
+static int interval(vctx *c, const canopy_profile *p, size_t i, double p0, double *d, int *comp,
+                    double *Jpart, char *why)
 {
     double y0[NY], y1[NY], yout[NYS];
     state_at(p, i, y0);
     state_at(p, i + 1, y1);
-    int st =
-        meridian_segment(c->mer, p0, p->s[i], p->s[i + 1], y0, yout, 0, NULL, 0, NULL, NULL, why);
+    int st = meridian_segment(c->mer, p0, p->s[i], p->s[i + 1], y0, yout, c->fit, NULL, 0, NULL,
+                              NULL, why);
     if (st != CANOPY_SUCCESS) return st;
+    if (c->fit) {
+        /* d yout / d p0 of (rbar, phibar, F), against the mismatch */
+        static const int comps[3] = {Y_RB, Y_PHB, Y_F};
+        for (int j = 0; j < 3; j++) {
+            double psi = yout[Y_PSI + j] / c->scale[comps[j]];
+            c->rr += psi * psi;
+            c->rpsi += (yout[comps[j]] - y1[comps[j]]) / c->scale[comps[j]] * psi;
+        }
+    }
     *Jpart = -(yout[Y_F] * sin(yout[Y_PHB]) - y0[Y_F] * sin(y0[Y_PHB])) / p0;
     *d = 0.0;
     *comp = 0;
@@ -283,7 +297,10 @@ static int check(canopy_solver *S, const canopy_profile *p, size_t n_req, canopy
               REFINE_ABOVE * CANOPY_VERIFY_FACTOR * sc->solver.rtol,
               REFINE * (n_req - 1) + 1,
               NULL,
-              g};
+              g,
+              0,
+              0.0,
+              0.0};
     if (pr->dist == PRES_UNIFORM) {
         J = 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e]);
         info->pressure = (info->load - R) / (2.0 * M_PI * J);
@@ -296,6 +313,23 @@ static int check(canopy_solver *S, const canopy_profile *p, size_t n_req, canopy
         st = pass(&c, p, info, &J);
         if (st == CANOPY_SUCCESS && info->failed == 0) {
             info->pressure = (info->load - R) / (2.0 * M_PI * J);
+            st = pass(&c, p, info, NULL);
+        }
+        /* each interval starts from the profile, and where the load is a
+           small difference of pressure forces (a table that pushes part of
+           the canopy towards the load) the mismatches that add up in J
+           leave p0 off by more than the bound allows: then p0 is the one
+           for which the profile is nearest to a trajectory, by least
+           squares on the intervals' mismatches and d/dp0 (FIT_PASSES Gauss-
+           Newton passes), and a last pass checks with it */
+        for (int k = 0; k < FIT_PASSES && st == CANOPY_SUCCESS && info->failed == 0 &&
+                        !(info->ode_defect <= CANOPY_VERIFY_FACTOR * sc->solver.rtol);
+             k++) {
+            c.fit = 1, c.rr = c.rpsi = 0.0;
+            st = pass(&c, p, info, NULL);
+            c.fit = 0;
+            if (st != CANOPY_SUCCESS || info->failed > 0 || !(c.rr > 0.0)) break;
+            info->pressure -= c.rpsi / c.rr;
             st = pass(&c, p, info, NULL);
         }
     }

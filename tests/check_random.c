@@ -365,6 +365,45 @@ START_TEST(verify_should_accept_a_sound_solution_and_recover_its_pressure)
 }
 END_TEST
 
+START_TEST(verify_should_fit_the_pressure_of_a_canopy_held_up_by_its_pressure)
+{
+    /* random seed 5297: a pressure table peaked at the skirt on a meridian
+       that widens from it; at this small load the pressure force is nearly
+       balanced on its own (p stays near 0.96 as P -> 0) and the load is a
+       small difference of pressure forces, so p0 from the axial balance of
+       the profile is off by 1e-3 and the skirt's boundary layer magnifies
+       it; the fitted p0 must match the solver's and the profile pass */
+    static const char *SCENE[][2] = {{"shape.type", "parabola"},
+                                     {"shape.a", "-0.4907221"},
+                                     {"shape.b", "2.490754"},
+                                     {"shape.c", "2.148726"},
+                                     {"shape.height", "4.867929"},
+                                     {"cords.length", "7.295084"},
+                                     {"material.model", "neo-hooke"},
+                                     {"material.C_h", "2.087134"},
+                                     {"material.N_cr", "-0.2299558"},
+                                     {"pressure.distribution", "table"},
+                                     {NULL, NULL}};
+    canopy_scene *sc = scene_of(SCENE);
+    char path[1100];
+    snprintf(path, sizeof path, "%s/pressure_skirt_peak.dat", data_dir());
+    set(sc, "pressure.table", path);
+    canopy_solver *s = canopy_solver_alloc(sc);
+    ck_assert_ptr_nonnull(s);
+    canopy_result r;
+    ck_assert_int_eq(canopy_solve(s, 1.0, &r), CANOPY_SUCCESS);
+    ck_assert_int_eq(canopy_solve(s, 0.2438777, &r), CANOPY_SUCCESS); /* continued down */
+    canopy_verify_info info;
+    ck_assert_int_eq(canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info), CANOPY_SUCCESS);
+    ck_assert_msg(info.defect <= canopy_verify_bound(s), "defect %.3g (%s)", info.defect,
+                  info.message);
+    ck_assert_close(info.pressure, r.pressure, 1e-6, 0.0);
+    ck_assert(r.pressure > 0.9); /* held up by its pressure: p = O(1) at P = 0.24 */
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
 START_TEST(verify_should_reject_the_first_order_march)
 {
     /* the paper's march at M = 1e4 is off by about 3e-3 (docs/performance.md) */
@@ -387,6 +426,7 @@ static Suite *random_suite(void)
     TCase *gen = tcase_create("generator and verify");
     tcase_add_test(gen, random_scenes_should_be_valid_reproducible_and_described_exactly);
     tcase_add_test(gen, verify_should_accept_a_sound_solution_and_recover_its_pressure);
+    tcase_add_test(gen, verify_should_fit_the_pressure_of_a_canopy_held_up_by_its_pressure);
     tcase_add_test(gen, verify_should_reject_the_first_order_march);
     tcase_set_timeout(gen, 60);
     suite_add_tcase(s, gen);
