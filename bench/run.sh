@@ -127,7 +127,7 @@ if command -v perf >/dev/null; then
                 grep -E '^ +[0-9]'
             echo
             perf report -i "$tmp/perf.data" --no-children --stdio --sort dso,sym -g none 2>/dev/null |
-                grep -E '^ +[0-9]' | head -20
+                grep -E '^ +[0-9]' | sed -n '1,20p' # not head: with pipefail its SIGPIPE would end the script
             echo '```'
         } >>docs/performance.md
     fi
