@@ -33,8 +33,10 @@
 /* Cold start of a canopy without a hole: the same canopy with a small hole
    (the top moved down by HOLE_FRACTION of the semi-axis c). */
 #define HOLE_FRACTION 0.005
-/* Anchors of a failed apex start above the load: P 4^k, k <= this. */
+/* Anchors of a failed apex start above the load: P 4^k, k <= this; below
+   it, halvings. */
 #define APEX_ANCHORS_UP 8
+#define APEX_ANCHORS_DOWN 2
 
 /* ---- scaling ------------------------------------------------------------------- */
 
@@ -324,7 +326,11 @@ static int apex_cold(canopy_solver *S, double P)
     if (st == CANOPY_ELIMIT) {
         /* apex_start starts below it (H's units are this solver's scaled ones) */
         S->held.limit_load = canopy_solver_limit_load(H);
-        st = set_error(S->errmsg, st, "apex start: %s", canopy_solver_errmsg(H));
+        st = set_error(S->errmsg, st,
+                       "apex start: P = %g exceeds the limit load %.10g of the canopy with a "
+                       "small hole that starts the one without",
+                       P * S->units.stiff * S->units.len,
+                       S->held.limit_load * S->units.stiff * S->units.len);
         goto done;
     }
     if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
@@ -363,8 +369,10 @@ static int apex_start(canopy_solver *S, double P)
        below that; P may also lie beyond this canopy's own, which the
        continuation up from there finds), then above (small loads) */
     double below = st == CANOPY_ELIMIT ? 0.9 * S->held.limit_load : 0.5 * P;
-    for (int k = 0; k <= APEX_ANCHORS_UP; k++) {
-        double Pa = k == 0 ? below : P * pow(4.0, k);
+    for (int k = -APEX_ANCHORS_DOWN; k <= APEX_ANCHORS_UP; k++) {
+        /* k <= 0: below (halving: the canopy without a hole may have a
+           lower limit load of its own); k > 0: above */
+        double Pa = k <= 0 ? below * pow(0.5, k + APEX_ANCHORS_DOWN) : P * pow(4.0, k);
         S->held.limit_load = NAN;
         if (apex_cold(S, Pa) != CANOPY_SUCCESS) continue;
         st = continuation_reach(S, P);
