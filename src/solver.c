@@ -509,6 +509,23 @@ static int check_cold(canopy_solver *S, canopy_result *res)
     return st;
 }
 
+/* A solve from nothing at Ps, settled into res and, with a hole, checked
+   a posteriori; a spurious root at the target sends it to the branch from
+   the anchor loads. */
+static int solve_cold(canopy_solver *S, double Ps, canopy_result *res)
+{
+    drop_solution(S);
+    int st = cold_start(S, Ps);
+    if (st == CANOPY_SUCCESS) st = settle(S, res);
+    if (st != CANOPY_SUCCESS || S->model.apex) return st;
+    st = check_cold(S, res);
+    if (st != CANOPY_ENOCONV) return st;
+    drop_solution(S);
+    st = continuation_cold(S, Ps, 0);
+    if (st == CANOPY_SUCCESS) st = settle(S, res);
+    return st == CANOPY_SUCCESS ? check_cold(S, res) : st;
+}
+
 /* The march records no maximum of rbar: it comes from the march's profile
    (scaled units). */
 static void march_max_rbar(canopy_solver *S, canopy_result *res)
@@ -543,28 +560,18 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
         }
         return st;
     }
-    int cold = !S->held.have_solution;
-    st = cold ? cold_start(S, Ps) : continuation_reach(S, Ps);
-    if (st == CANOPY_SUCCESS) st = settle(S, res);
-    if (st == CANOPY_SUCCESS && cold && !S->model.apex) {
-        st = check_cold(S, res);
-        /* a spurious root at the target: the branch from the anchor loads */
-        if (st == CANOPY_ENOCONV) {
-            drop_solution(S);
-            st = continuation_cold(S, Ps, 0);
-            if (st == CANOPY_SUCCESS) st = settle(S, res);
-            if (st == CANOPY_SUCCESS) st = check_cold(S, res);
-        }
-    }
-    /* a warm start that fails may still succeed cold */
-    if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && !cold && st != CANOPY_ENOMEM) {
-        char msg[ERRMSG_LEN];
-        snprintf(msg, sizeof msg, "%s", S->errmsg);
-        drop_solution(S);
-        st = S->model.apex ? apex_start(S, Ps) : continuation_cold(S, Ps, 1);
+    if (!S->held.have_solution) {
+        st = solve_cold(S, Ps, res);
+    } else {
+        st = continuation_reach(S, Ps);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
-        if (st == CANOPY_SUCCESS && !S->model.apex) st = check_cold(S, res);
-        if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
+        /* a warm start that fails may still succeed cold */
+        if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && st != CANOPY_ENOMEM) {
+            char msg[ERRMSG_LEN];
+            snprintf(msg, sizeof msg, "%s", S->errmsg);
+            st = solve_cold(S, Ps, res);
+            if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT) set_error(S->errmsg, st, "%s", msg);
+        }
     }
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
