@@ -225,12 +225,25 @@ double canopy_solver_limit_load(const canopy_solver *S)
                                              : NAN;
 }
 
+static int set_tolerances(canopy_solver *S, double rtol, double atol)
+{
+    S->model.set.rtol = rtol, S->model.set.atol = atol;
+    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    return CANOPY_SUCCESS;
+}
+
+/* Forgets the held solution; the next solve starts cold, at the scene's
+   tolerances (check_cold may have tightened them). */
 static void drop_solution(canopy_solver *S)
 {
     S->held.have_solution = 0;
     solution_free(&S->held.sol);
     solution_free(&S->held.ring);
     history_clear(S->held.hist);
+    const solver_settings *set = &S->scene->solver;
+    if (S->model.set.rtol != set->rtol || S->model.set.atol != set->atol)
+        set_tolerances(S, set->rtol, set->atol);
 }
 
 void canopy_solver_reset(canopy_solver *S)
@@ -430,14 +443,6 @@ static int settle(canopy_solver *S, canopy_result *res)
     return st;
 }
 
-static int set_tolerances(canopy_solver *S, double rtol, double atol)
-{
-    S->model.set.rtol = rtol, S->model.set.atol = atol;
-    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    return CANOPY_SUCCESS;
-}
-
 /* The held root solved again (at changed tolerances). */
 static int hold_again(canopy_solver *S)
 {
@@ -475,8 +480,9 @@ static int cold_start(canopy_solver *S, double Ps)
    rejected above canopy_verify_bound. A defect not far above the bound is
    the integration's own error where the trajectories are sensitive: the
    root is solved again at tolerances REFINE_RTOL times tighter (at most
-   REFINE_TIMES times) and checked again; the solver then keeps them. Not without a hole: the apex
-   cap is not a solution of the ODE (its error is of order apex_eps_phi^2). */
+   REFINE_TIMES times) and checked again; the solver then keeps them until
+   its next cold start. Not without a hole: the apex cap is not a solution
+   of the ODE (its error is of order apex_eps_phi^2). */
 #define REFINE_RTOL 0.1
 #define REFINE_TIMES 2
 #define REFINE_DEFECT 1e3
