@@ -25,7 +25,11 @@
  *
  * which for uniform pressure is J = (rbar_C^2 - rbar_E^2) / 2 exactly
  * (formulation.md section 4, identity 1) and otherwise is evaluated by
- * piecewise quadratic quadrature on the profile, zone by zone.
+ * piecewise quadratic quadrature on the profile, zone by zone, then on the
+ * re-integrated intervals. Where that p0 still leaves the check failing
+ * (the load a small difference of pressure forces), p0 is fitted: the one
+ * for which the profile is nearest to a trajectory, by Gauss-Newton on the
+ * intervals' mismatches and their derivatives in p0.
  */
 #include "solver_impl.h"
 
