@@ -4,7 +4,7 @@
 # its own load.P times every factor of FACTORS, written to a scratch folder
 # (relative data paths made absolute). Each --jobs value runs REPEAT times;
 # the best wall time counts. The outputs of every --jobs value must agree
-# but for cpu_seconds, or the script fails.
+# but for cpu_seconds and setup_seconds, or the script fails.
 #
 # usage: bench/batch.sh [BUILD_DIR] [--jobs "1 2"] [--repeat R] [--factors "0.8 0.9 1 1.1 1.2"]
 # BUILD_DIR (default build) holds the canopy binary. Prints a table
@@ -65,10 +65,10 @@ for j in $jobs; do
         [ "$rc" -le 3 ] || { echo "$0: canopy batch --jobs $j exited $rc: $(cat "$work/stderr")" >&2; exit 1; }
         best=$(awk -v a="$t0" -v b="$t1" -v best="$best" 'BEGIN { t = b - a; print (best == "" || t < best) ? t : best }')
     done
-    sed -e 's/, "cpu_seconds": [^,}]*//' "$work/jobs$j.jsonl" >"$work/jobs$j.cmp"
+    sed -e 's/, "cpu_seconds": [^,}]*//' -e 's/, "setup_seconds": [^,}]*//' "$work/jobs$j.jsonl" >"$work/jobs$j.cmp"
     first=${first:-$j}
     cmp -s "$work/jobs$first.cmp" "$work/jobs$j.cmp" ||
-        { echo "$0: --jobs $j and --jobs $first disagree beyond cpu_seconds" >&2; exit 1; }
+        { echo "$0: --jobs $j and --jobs $first disagree beyond cpu_seconds and setup_seconds" >&2; exit 1; }
     base=${base:-$best}
     cpu=$(grep -o '"cpu_seconds": [0-9.e+-]*' "$work/jobs$j.jsonl" | awk '{ s += $2 } END { printf "%.3g", s }')
     awk -v j="$j" -v t="$best" -v n="$n" -v b="$base" -v c="$cpu" \
