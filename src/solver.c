@@ -342,8 +342,7 @@ static int apex_cold(canopy_solver *S, double P)
         st = set_error(S->errmsg, st,
                        "apex start: P = %g exceeds the limit load %.10g of the canopy with a "
                        "small hole that starts the one without",
-                       P * S->units.stiff * S->units.len,
-                       S->held.limit_load * S->units.stiff * S->units.len);
+                       P * S->units.stiff * S->units.len, canopy_solver_limit_load(S));
         goto done;
     }
     if (st == CANOPY_SUCCESS) hp = canopy_solver_profile(H, 2001);
@@ -464,8 +463,7 @@ static int hold_again(canopy_solver *S)
 static int cold_start(canopy_solver *S, double Ps)
 {
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
-    if (!(rtol > COLD_RTOL) || S->model.set.method == METHOD_MARCH)
-        return S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
+    if (!(rtol > COLD_RTOL)) return S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
     int st = set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
     if (st == CANOPY_SUCCESS) st = S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
     int back = set_tolerances(S, rtol, atol);
