@@ -289,7 +289,7 @@ int canopy_wrinkle_margin(canopy_solver *solver, double *margin, double *s);
    largest magnitude along the profile. */
 typedef struct {
     double defect;     /* max(ode_defect, end_defect) */
-    double ode_defect; /* largest mismatch of a re-integrated profile interval */
+    double ode_defect; /* largest mismatch of a re-integrated profile interval or span */
     double s;          /* start of the interval where ode_defect is attained */
     int component;     /* there: 0 rbar, 1 zbar, 2 phibar, 3 F */
     double end_defect; /* largest end-condition residual: at C phibar = beta + pi/2
@@ -297,7 +297,7 @@ typedef struct {
                           (with a hole) or rbar = phibar = 0 (apex) */
     double load;       /* P = 2 pi F sin(phibar) at C, from the profile */
     double pressure;   /* p (p0) from the axial balance of the profile */
-    size_t intervals;  /* profile intervals re-integrated */
+    size_t intervals;  /* integrations: spans of intervals and intervals */
     size_t failed;     /* of which the integration broke down (ode_defect = inf) */
     char message[256]; /* the first such breakdown ("" if none) */
 } canopy_verify_info;
@@ -308,8 +308,11 @@ typedef struct {
    every profile interval from the profile's state at its start, with models
    of its own built from the solver's scene and a tolerance a hundred times
    tighter than solver.rtol (at most 1e-13), and compares the end state with
-   the profile's; an interval with a mismatch above a tenth of the bound is
-   checked again on a profile 100 times finer (boundary layers). Intervals
+   the profile's; neighbouring intervals over which the linearised equations
+   grow by less than e are integrated as one span, and a span that does not
+   agree to a tenth of the bound over e is checked interval by interval; an
+   interval with a mismatch above a tenth of the bound is checked again on a
+   profile 100 times finer (boundary layers). Intervals
    ending at an apex (r = 0) are skipped. *defect
    receives the largest relative mismatch of any interval and component, or
    of the end conditions (see canopy_verify_info); a sound solution has

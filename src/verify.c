@@ -12,8 +12,10 @@
  * compares the end with the profile's state at s_{i+1}. An interval that
  * does not agree is checked again on a profile a hundred times finer: in a
  * boundary layer of small N_s one coarse interval can amplify the profile's
- * own rounding beyond any bound. A profile whose
- * intervals all agree is a trajectory of the ODE; the end conditions
+ * own rounding beyond any bound. Where the linearised equations grow little
+ * (formulation.md section 3), neighbouring intervals are integrated as one
+ * span (pass): at moderate loads a few spans check most of the profile. A
+ * profile whose intervals all agree is a trajectory of the ODE; the end conditions
  * (17)-(18) at C and lambda_theta(E) = 1, R = 0 at E (or a regular apex)
  * then make it a solution.
  *
@@ -33,6 +35,7 @@
  */
 #include "solver_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -53,6 +56,9 @@
 /* Gauss-Newton passes on p0 when the check fails with p0 from the axial
    balance (non-uniform pressure, see check). */
 #define FIT_PASSES 2
+/* The largest growth of the linearised equations over a span of intervals
+   re-integrated at once (pass). */
+#define SPAN_GROWTH 1.0
 
 static const char *const component_names[NY] = {"rbar", "zbar", "phibar", "F"};
 
@@ -142,6 +148,7 @@ typedef struct {
     meridian *mer;
     const double *scale;
     double apex_r;        /* radius below which a point is the apex */
+    double modulus;       /* of the material law, for the growth rate */
     double refine_above;  /* mismatch above which an interval is refined */
     size_t n_fine;        /* points of the finer profile */
     canopy_profile *fine; /* made when first needed */
@@ -150,25 +157,25 @@ typedef struct {
     double rr, rpsi;      /* sum psi^2 and sum mismatch * psi (scaled) */
 } vctx;
 
-/* Integrates the interval [s_i, s_{i+1}] of profile p from its state at s_i
-   with pressure p0: *d the largest scaled mismatch at s_{i+1}, *comp its
-   component, *Jpart the pressure force -Delta(F sin phibar) / p0. */
-static int interval(vctx *c, const canopy_profile *p, size_t i, double p0, double *d, int *comp,
-                    double *Jpart, char *why)
+/* Integrates the span [s_i, s_j] of profile p from its state at s_i with
+   pressure p0: *d the largest scaled mismatch at s_j, *comp its component,
+   *Jpart the pressure force -Delta(F sin phibar) / p0. */
+static int interval(vctx *c, const canopy_profile *p, size_t i, size_t j, double p0, double *d,
+                    int *comp, double *Jpart, char *why)
 {
     double y0[NY], y1[NY], yout[NYS];
     state_at(p, i, y0);
-    state_at(p, i + 1, y1);
-    int st = meridian_segment(c->mer, p0, p->s[i], p->s[i + 1], y0, yout, c->fit, NULL, 0, NULL,
-                              NULL, why);
+    state_at(p, j, y1);
+    int st =
+        meridian_segment(c->mer, p0, p->s[i], p->s[j], y0, yout, c->fit, NULL, 0, NULL, NULL, why);
     if (st != CANOPY_SUCCESS) return st;
     if (c->fit) {
         /* d yout / d p0 of (rbar, phibar, F), against the mismatch */
         static const int comps[3] = {Y_RB, Y_PHB, Y_F};
-        for (int j = 0; j < 3; j++) {
-            double psi = yout[Y_PSI + j] / c->scale[comps[j]];
+        for (int k = 0; k < 3; k++) {
+            double psi = yout[Y_PSI + k] / c->scale[comps[k]];
             c->rr += psi * psi;
-            c->rpsi += (yout[comps[j]] - y1[comps[j]]) / c->scale[comps[j]] * psi;
+            c->rpsi += (yout[comps[k]] - y1[comps[k]]) / c->scale[comps[k]] * psi;
         }
     }
     *Jpart = -(yout[Y_F] * sin(yout[Y_PHB]) - y0[Y_F] * sin(y0[Y_PHB])) / p0;
@@ -199,7 +206,7 @@ static int refined(vctx *c, double a, double b, double p0, double *d, int *comp,
         if (f->s[j] < a - tol || f->s[j + 1] > b + tol || !(f->s[j + 1] > f->s[j])) continue;
         if (!(f->r[j] > c->apex_r) || !(f->r[j + 1] > c->apex_r)) continue;
         double dj, Jj;
-        int cj, st = interval(c, f, j, p0, &dj, &cj, &Jj, why);
+        int cj, st = interval(c, f, j, j + 1, p0, &dj, &cj, &Jj, why);
         if (st != CANOPY_SUCCESS) return st;
         *Jpart += Jj;
         if (!(dj <= *d)) *d = dj, *comp = cj, *s_at = f->s[j];
@@ -207,11 +214,58 @@ static int refined(vctx *c, double a, double b, double p0, double *d, int *comp,
     return CANOPY_SUCCESS;
 }
 
-/* Re-integrates every profile interval with pressure info->pressure and
-   records the largest mismatch in info; an interval whose mismatch exceeds
-   c->refine_above, or whose integration breaks down, is checked again on
-   the finer profile (refined). With J (not NULL), also integrates the
-   pressure force: J receives the sum of the intervals' J, the intervals not
+/* The growth of the linearised meridian equations over the profile
+   interval [s_i, s_{i+1}]: the rate sqrt(E / (r N_s r)) of formulation.md
+   section 3 (shoot_kappa), the larger of its ends, times the length. */
+static double growth(const vctx *c, const canopy_profile *p, size_t i)
+{
+    double k = 0.0;
+    for (size_t j = i; j <= i + 1; j++)
+        k = fmax(k, sqrt(c->modulus / fmax(fabs(p->r[j] * p->Ns[j]) * p->r[j], DBL_MIN)));
+    return k * (p->s[i + 1] - p->s[i]);
+}
+
+/* Checks the profile interval [s_i, s_{i+1}] into info and the sum of J: an
+   interval whose mismatch exceeds c->refine_above, or whose integration
+   breaks down, is checked again on the finer profile (refined). */
+static int check_interval(vctx *c, const canopy_profile *p, size_t i, canopy_verify_info *info,
+                          double *sum)
+{
+    char why[ERRMSG_LEN];
+    double d = HUGE_VAL, Jpart = 0.0, s_at = p->s[i];
+    int comp = 0;
+    info->intervals++;
+    int st = interval(c, p, i, i + 1, info->pressure, &d, &comp, &Jpart, why);
+    if (st != CANOPY_SUCCESS && st != CANOPY_ENOMEM && st != CANOPY_ESUNDIALS) d = HUGE_VAL;
+    if (st == CANOPY_SUCCESS ? !(d <= c->refine_above) : d == HUGE_VAL)
+        st = refined(c, p->s[i], p->s[i + 1], info->pressure, &d, &comp, &s_at, &Jpart, why);
+    if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
+        snprintf(info->message, sizeof info->message, "%.250s", why);
+        return st;
+    }
+    if (st != CANOPY_SUCCESS) {
+        if (info->failed++ == 0)
+            snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s", p->s[i],
+                     p->s[i + 1], why);
+        d = HUGE_VAL;
+    }
+    *sum += Jpart;
+    if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
+        info->ode_defect = d;
+        info->s = s_at;
+        info->component = comp;
+    }
+    return CANOPY_SUCCESS;
+}
+
+/* Re-integrates the profile with pressure info->pressure and records the
+   largest mismatch in info. Consecutive intervals are taken together as
+   one span while the growth over it stays below SPAN_GROWTH: a mismatch
+   made inside the span reaches its end damped by at most exp(-SPAN_GROWTH),
+   so that a span within c->refine_above exp(-SPAN_GROWTH) holds all of its
+   intervals within c->refine_above; a span that does not is checked
+   interval by interval (check_interval). With J (not NULL), also integrates
+   the pressure force: J receives the sum of the spans' J, the intervals not
    integrated (the apex) contributing their share of the quadrature. */
 static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, double *J)
 {
@@ -221,37 +275,44 @@ static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, doub
     info->intervals = info->failed = 0;
     info->ode_defect = 0.0;
     info->message[0] = '\0';
-    for (size_t i = 0; i + 1 < n; i++) {
-        if (!(p->s[i + 1] > p->s[i])) continue; /* an interface, written twice */
+    for (size_t i = 0; i + 1 < n;) {
+        if (!(p->s[i + 1] > p->s[i])) { /* an interface, written twice */
+            i++;
+            continue;
+        }
         if (!(p->r[i] > c->apex_r) || !(p->r[i + 1] > c->apex_r)) { /* the apex */
             sum += i >= 1 && p->s[i] > p->s[i - 1]
                        ? last_interval(p->s, g, i + 1)
                        : 0.5 * (p->s[i + 1] - p->s[i]) * (g[i] + g[i + 1]);
+            i++;
             continue;
         }
-        info->intervals++;
-        char why[ERRMSG_LEN];
-        double d = HUGE_VAL, Jpart = 0.0, s_at = p->s[i];
-        int comp = 0;
-        int st = interval(c, p, i, info->pressure, &d, &comp, &Jpart, why);
-        if (st != CANOPY_SUCCESS && st != CANOPY_ENOMEM && st != CANOPY_ESUNDIALS) d = HUGE_VAL;
-        if (st == CANOPY_SUCCESS ? !(d <= c->refine_above) : d == HUGE_VAL)
-            st = refined(c, p->s[i], p->s[i + 1], info->pressure, &d, &comp, &s_at, &Jpart, why);
-        if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
-            snprintf(info->message, sizeof info->message, "%.250s", why);
-            return st;
+        size_t j = i + 1;
+        for (double G = growth(c, p, i); j + 1 < n && p->s[j + 1] > p->s[j] &&
+                                         p->r[j + 1] > c->apex_r &&
+                                         (G += growth(c, p, j)) <= SPAN_GROWTH;)
+            j++;
+        if (j > i + 1) {
+            char why[ERRMSG_LEN];
+            double d, Jpart, rr = c->rr, rpsi = c->rpsi;
+            int comp, st = interval(c, p, i, j, info->pressure, &d, &comp, &Jpart, why);
+            if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
+                snprintf(info->message, sizeof info->message, "%.250s", why);
+                return st;
+            }
+            info->intervals++;
+            if (st == CANOPY_SUCCESS && d <= c->refine_above * exp(-SPAN_GROWTH)) {
+                sum += Jpart;
+                if (!(d <= info->ode_defect))
+                    info->ode_defect = d, info->s = p->s[i], info->component = comp;
+                i = j;
+                continue;
+            }
+            c->rr = rr, c->rpsi = rpsi; /* the fit takes the intervals instead */
         }
-        if (st != CANOPY_SUCCESS) {
-            if (info->failed++ == 0)
-                snprintf(info->message, sizeof info->message, "interval [%.9g, %.9g]: %.200s",
-                         p->s[i], p->s[i + 1], why);
-            d = HUGE_VAL;
-        }
-        sum += Jpart;
-        if (!(d <= info->ode_defect) && isfinite(info->ode_defect)) {
-            info->ode_defect = d;
-            info->s = s_at;
-            info->component = comp;
+        for (; i < j; i++) {
+            int st = check_interval(c, p, i, info, &sum);
+            if (st != CANOPY_SUCCESS) return st;
         }
     }
     if (J) *J = sum;
@@ -298,6 +359,7 @@ static int check(canopy_solver *S, const canopy_profile *p, size_t n_req, canopy
               *mer,
               scale,
               APEX_R * rscale,
+              mat->law.modulus,
               REFINE_ABOVE * CANOPY_VERIFY_FACTOR * sc->solver.rtol,
               REFINE * (n_req - 1) + 1,
               NULL,

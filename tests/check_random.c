@@ -354,7 +354,9 @@ START_TEST(verify_should_accept_a_sound_solution_and_recover_its_pressure)
     ck_assert_int_eq(canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info), CANOPY_SUCCESS);
     ck_assert_msg(info.defect <= 100 * 1e-10, "defect %.3g (%s)", info.defect, info.message);
     ck_assert_double_eq(canopy_verify_bound(s), 100 * 1e-10);
-    ck_assert_uint_ge(info.intervals, CANOPY_VERIFY_POINTS - 1);
+    /* spans of intervals where the growth is small, never more than the profile's */
+    ck_assert_uint_gt(info.intervals, 0);
+    ck_assert_uint_le(info.intervals, CANOPY_VERIFY_POINTS - 1);
     ck_assert_uint_eq(info.failed, 0);
     ck_assert_close(info.load, 0.3, 1e-12, 0.0);
     ck_assert_close(info.pressure, r.pressure, 1e-8, 0.0);
