@@ -4,27 +4,20 @@
  * outputs gives the wrinkle zones (from the zone interfaces the integrator
  * reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and the
  * meridian profile. The arrays of a profile belong to it. Results are in
- * scaled units here; solver.c converts them.
+ * scaled units here; solver.c converts them. When Newton's last evaluation
+ * of the shooting equations was at the root itself (shoot_recorded), its
+ * samples at the result points stand in for that integration: the same
+ * trajectory, one integration less per load step.
  */
 #include "results.h"
 #include "apex.h"
 #include "bc.h"
 #include "march.h"
+#include "shooting.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* Uniform output points on [0, S]. */
-static double *sample_points(const canopy_solver *S, size_t n)
-{
-    double *s = malloc(n * sizeof *s);
-    if (!s) return NULL;
-    for (size_t i = 0; i < n; i++)
-        s[i] = S->model.geo.S * (double)i / (double)(n - 1);
-    s[0] = 0.0, s[n - 1] = S->model.geo.S;
-    return s;
-}
 
 void parabola_min(const double *s, const double *g, double *gmin, double *smin)
 {
@@ -154,14 +147,23 @@ int solution_results(canopy_solver *S, canopy_result *res)
 {
     const solution *sol = result_solution(S);
     if (!S->held.have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
-    double *s = sample_points(S, RESULT_POINTS), yend[NY];
-    if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    double yend[NY];
     result_acc a = {.S = S, .res = res};
     for (int q = 0; q < NQ; q++)
         a.best[q] = -INFINITY;
-    int st = solution_sample(S, sol, s, RESULT_POINTS, result_sample, &a, yend, S->errmsg);
-    free(s);
-    if (st != CANOPY_SUCCESS) return st;
+    size_t nrec;
+    const shot_row *rows = shoot_recorded(S, S->held.sh, sol, &nrec, yend);
+    if (rows) {
+        /* the root's own evaluation sampled it already */
+        for (size_t i = 0; i < nrec && !result_sample(&a, rows[i].s, rows[i].y, rows[i].zone); i++)
+            ;
+    } else {
+        double *s = solution_points(S, RESULT_POINTS);
+        if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        int st = solution_sample(S, sol, s, RESULT_POINTS, result_sample, &a, yend, S->errmsg);
+        free(s);
+        if (st != CANOPY_SUCCESS) return st;
+    }
     res->max_Ns = a.best[Q_NS];
     res->max_Ntheta = a.best[Q_NT];
     res->max_lambda_s = a.best[Q_LS];
@@ -381,7 +383,7 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
         return NULL;
     }
     canopy_profile *p = calloc(1, sizeof *p);
-    double *s = sample_points(S, n);
+    double *s = solution_points(S, n);
     profile_acc a = {S, p, n + 16, 0};
     if (!p || !s || grow(p, a.cap) != 0) {
         free(s);

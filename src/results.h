@@ -6,7 +6,6 @@
 
 /* ---- results (results.c) --------------------------------------------------------- */
 
-#define RESULT_POINTS 501
 /* The solution results, profiles and critical loads read: the held root, or
    its ring-down form with solver.direction = ring. */
 const solution *result_solution(const canopy_solver *S);

@@ -78,6 +78,14 @@ struct shooter {
     int fix;     /* the unknown held (its slot carries P), or -1 */
     double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
+    /* the samples of the last evaluation at the result points (see
+       shoot_recorded), and what they are of */
+    shot_row *rows;
+    size_t nrows, cap;
+    double *sout, sout_S, zb;
+    int rec_ok, rec_valid;
+    solution rec;
+    double rec_rtol, rec_atol, rec_tau, rec_yend[NY];
 };
 
 shooter *shooter_alloc(void)
@@ -94,10 +102,19 @@ static void shooter_release(shooter *sh)
     sh->N = 0;
 }
 
+static void shooter_forget(shooter *sh)
+{
+    free(sh->rows), free(sh->sout);
+    sh->rows = NULL, sh->sout = NULL;
+    sh->nrows = sh->cap = 0, sh->rec_valid = 0;
+    solution_free(&sh->rec);
+}
+
 void shooter_free(shooter *sh)
 {
     if (!sh) return;
     shooter_release(sh);
+    shooter_forget(sh);
     free(sh);
 }
 
@@ -125,6 +142,71 @@ static double *jac_at(const shooter *sh, double *jac, int i, int j)
     return sh->mu < 0 ? jac + i + (size_t)j * sh->N : &BAND_AT(jac, sh->mu, sh->mu, i, j);
 }
 
+/* Records a sample of the evaluation (zbar continued across segments). */
+static int record_row(void *user, double s, const double *y, int zone)
+{
+    shooter *sh = user;
+    if (sh->nrows == sh->cap) {
+        size_t cap = sh->cap ? 2 * sh->cap : 2 * RESULT_POINTS;
+        shot_row *r = realloc(sh->rows, cap * sizeof *r);
+        if (!r) return sh->rec_ok = 0; /* no record, the evaluation goes on */
+        sh->rows = r, sh->cap = cap;
+    }
+    shot_row *r = &sh->rows[sh->nrows++];
+    r->s = s, r->zone = zone;
+    memcpy(r->y, y, sizeof r->y);
+    r->y[Y_ZB] += sh->zb;
+    return 0;
+}
+
+/* Starts the record of an evaluation; whether it records: from the skirt
+   only, where the result points come in the order of integration. */
+static int recording(shooter *sh, const canopy_solver *S, const solution *sol)
+{
+    sh->rec_valid = 0, sh->nrows = 0, sh->zb = 0.0;
+    if (sol->start != BC_SKIRT) return sh->rec_ok = 0;
+    if (!sh->sout || sh->sout_S != S->model.geo.S) {
+        free(sh->sout);
+        sh->sout = solution_points(S, RESULT_POINTS);
+        sh->sout_S = S->model.geo.S;
+    }
+    return sh->rec_ok = sh->sout != NULL;
+}
+
+/* The key of a complete record: the unknowns and load it was made at, the
+   layout and the settings that shape the trajectory. */
+static void recorded(shooter *sh, const canopy_solver *S, const solution *sol, double P,
+                     const double *y)
+{
+    if (!sh->rec_ok) return;
+    if (sh->rec.nseg != sol->nseg) {
+        solution_free(&sh->rec);
+        if (solution_alloc(&sh->rec, sol->start, sol->nseg) != 0) return;
+    }
+    sh->rec.start = sol->start, sh->rec.P = P;
+    memcpy(sh->rec.s, sol->s, ((size_t)sol->nseg + 1) * sizeof *sol->s);
+    memcpy(sh->rec.u, sh->u, (size_t)sh->N * sizeof *sh->u);
+    sh->rec_rtol = S->model.set.rtol, sh->rec_atol = S->model.set.atol;
+    sh->rec_tau = S->model.pr.tau;
+    memcpy(sh->rec_yend, y, sizeof sh->rec_yend);
+    sh->rec_yend[Y_ZB] += sh->zb;
+    sh->rec_valid = 1;
+}
+
+const shot_row *shoot_recorded(const canopy_solver *S, const shooter *sh, const solution *sol,
+                               size_t *n, double *yend)
+{
+    if (!sh || !sh->rec_valid || sol->start != sh->rec.start || sol->nseg != sh->rec.nseg ||
+        sol->P != sh->rec.P || S->model.set.rtol != sh->rec_rtol ||
+        S->model.set.atol != sh->rec_atol || S->model.pr.tau != sh->rec_tau ||
+        memcmp(sol->s, sh->rec.s, ((size_t)sol->nseg + 1) * sizeof *sol->s) != 0 ||
+        memcmp(sol->u, sh->rec.u, (size_t)solution_unknowns(sol->nseg) * sizeof *sol->u) != 0)
+        return NULL;
+    *n = sh->nrows;
+    memcpy(yend, sh->rec_yend, sizeof sh->rec_yend);
+    return sh->rows;
+}
+
 static int shooting_system(void *user, const double *v, double *f, double *jac)
 {
     shooter *sh = user;
@@ -137,6 +219,8 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
     if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
     double y0[NY], y[NYS], d0[2][3], dP0[3], p;
+    int rec = recording(sh, S, sol);
+    size_t io = 0;
     for (int k = 0; k < n; k++) {
         const int c0 = k == 0 ? 0 : solution_block(k), nc = k == 0 ? 2 : 4;
         if (k == 0) {
@@ -149,9 +233,16 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
             y0[Y_RB] = b[0], y0[Y_ZB] = 0.0, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
             p = b[3];
         }
-        int st = meridian_segment(S->model.mer, p, sol->s[k], sol->s[k + 1], y0, y, 1, NULL, 0,
-                                  NULL, NULL, S->shot_err);
+        size_t jo = io;
+        while (rec && jo < RESULT_POINTS &&
+               (sh->sout[jo] < sol->s[k + 1] || (k == n - 1 && sh->sout[jo] <= sol->s[k + 1])))
+            jo++;
+        int st = meridian_segment(S->model.mer, p, sol->s[k], sol->s[k + 1], y0, y, 1,
+                                  rec ? sh->sout + io : NULL, jo - io, rec ? record_row : NULL, sh,
+                                  S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
+        io = jo;
+        if (k < n - 1) sh->zb += y[Y_ZB];
         const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
         /* d e / d (this segment's start unknowns), directions as columns,
            and as the last one d e / d P */
@@ -203,6 +294,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         sh->dfdP[r] = J[2 * nc] + dfe[0];
         sh->dfdP[r + 1] = J[2 * nc + 1] + dfe[1];
     }
+    if (rec) recorded(sh, S, sol, P, y);
     if (jac && sh->fix >= 0) {
         /* the held unknown's column, d f / d u_fix, replaced by d f / d P:
            both lie inside the band (see the head of this file) */

@@ -99,6 +99,16 @@ static int sample_segments(const canopy_solver *S, const solution *sol, const do
     return CANOPY_SUCCESS;
 }
 
+double *solution_points(const canopy_solver *S, size_t n)
+{
+    double *s = malloc(n * sizeof *s);
+    if (!s) return NULL;
+    for (size_t i = 0; i < n; i++)
+        s[i] = S->model.geo.S * (double)i / (double)(n - 1);
+    s[0] = 0.0, s[n - 1] = S->model.geo.S;
+    return s;
+}
+
 int solution_sample(const canopy_solver *S, const solution *sol, const double *sout, size_t nout,
                     sample_fn fn, void *user, double *yend, char *err)
 {

@@ -55,6 +55,11 @@ int solution_descending(const solution *sol);
 /* canopy_solver is defined in solver_impl.h; solution_sample reads its models. */
 /* ---- sampling a solution (solution.c) ------------------------------------------- */
 
+/* Points at which results sample a solution. */
+#define RESULT_POINTS 501
+/* n >= 2 uniform points on [0, S] (malloc'd), or NULL. */
+double *solution_points(const canopy_solver *S, size_t n);
+
 /* Integrates sol with outputs at sout (increasing s), reported in the order
    of integration; yend (may be NULL) receives the state at the end. */
 int solution_sample(const canopy_solver *S, const solution *sol, const double *sout, size_t nout,
