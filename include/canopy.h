@@ -309,8 +309,8 @@ typedef struct {
    of its own built from the solver's scene and a tolerance a hundred times
    tighter than solver.rtol (at most 1e-13), and compares the end state with
    the profile's; neighbouring intervals over which the linearised equations
-   grow by less than e are integrated as one span, and a span that does not
-   agree to a tenth of the bound over e is checked interval by interval; an
+   grow by a factor e^G <= e are integrated as one span, and a span that does
+   not agree to e^-G of a tenth of the bound is checked interval by interval; an
    interval with a mismatch above a tenth of the bound is checked again on a
    profile 100 times finer (boundary layers). Intervals
    ending at an apex (r = 0) are skipped. *defect

@@ -261,8 +261,8 @@ static int check_interval(vctx *c, const canopy_profile *p, size_t i, canopy_ver
 /* Re-integrates the profile with pressure info->pressure and records the
    largest mismatch in info. Consecutive intervals are taken together as
    one span while the growth over it stays below SPAN_GROWTH: a mismatch
-   made inside the span reaches its end damped by at most exp(-SPAN_GROWTH),
-   so that a span within c->refine_above exp(-SPAN_GROWTH) holds all of its
+   made inside the span reaches its end damped by at most exp(-G), G the
+   span's growth, so that a span within c->refine_above exp(-G) holds all of its
    intervals within c->refine_above; a span that does not is checked
    interval by interval (check_interval). With J (not NULL), also integrates
    the pressure force: J receives the sum of the spans' J, the intervals not
@@ -288,10 +288,12 @@ static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, doub
             continue;
         }
         size_t j = i + 1;
-        for (double G = growth(c, p, i); j + 1 < n && p->s[j + 1] > p->s[j] &&
-                                         p->r[j + 1] > c->apex_r &&
-                                         (G += growth(c, p, j)) <= SPAN_GROWTH;)
-            j++;
+        double G = growth(c, p, i);
+        while (j + 1 < n && p->s[j + 1] > p->s[j] && p->r[j + 1] > c->apex_r) {
+            double gj = growth(c, p, j);
+            if (!(G + gj <= SPAN_GROWTH)) break;
+            G += gj, j++;
+        }
         if (j > i + 1) {
             char why[ERRMSG_LEN];
             double d, Jpart, rr = c->rr, rpsi = c->rpsi;
@@ -301,7 +303,7 @@ static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, doub
                 return st;
             }
             info->intervals++;
-            if (st == CANOPY_SUCCESS && d <= c->refine_above * exp(-SPAN_GROWTH)) {
+            if (st == CANOPY_SUCCESS && d <= c->refine_above * exp(-G)) {
                 sum += Jpart;
                 if (!(d <= info->ode_defect))
                     info->ode_defect = d, info->s = p->s[i], info->component = comp;
