@@ -5,9 +5,10 @@
  * reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and the
  * meridian profile. The arrays of a profile belong to it. Results are in
  * scaled units here; solver.c converts them. When Newton's last evaluation
- * of the shooting equations was at the root itself (shoot_recorded), its
- * samples at the result points stand in for that integration: the same
- * trajectory, one integration less per load step.
+ * of the shooting equations was at the root itself (shoot_replay), its
+ * samples at the result points stand in for that integration, for results
+ * and for profiles of RESULT_POINTS points: the same trajectory, one
+ * integration less per load step (and per a-posteriori check).
  */
 #include "results.h"
 #include "apex.h"
@@ -151,13 +152,8 @@ int solution_results(canopy_solver *S, canopy_result *res)
     result_acc a = {.S = S, .res = res};
     for (int q = 0; q < NQ; q++)
         a.best[q] = -INFINITY;
-    size_t nrec;
-    const shot_row *rows = shoot_recorded(S, S->held.sh, sol, &nrec, yend);
-    if (rows) {
-        /* the root's own evaluation sampled it already */
-        for (size_t i = 0; i < nrec && !result_sample(&a, rows[i].s, rows[i].y, rows[i].zone); i++)
-            ;
-    } else {
+    /* the root's own evaluation sampled it already, as a rule */
+    if (!shoot_replay(S, S->held.sh, sol, result_sample, &a, yend)) {
         double *s = solution_points(S, RESULT_POINTS);
         if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         int st = solution_sample(S, sol, s, RESULT_POINTS, result_sample, &a, yend, S->errmsg);
@@ -392,7 +388,9 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
         return NULL;
     }
     const solution *sol = result_solution(S);
-    int st = solution_sample(S, sol, s, n, profile_sample, &a, NULL, S->errmsg);
+    int st = CANOPY_SUCCESS;
+    if (n != RESULT_POINTS || !shoot_replay(S, S->held.sh, sol, profile_sample, &a, NULL))
+        st = solution_sample(S, sol, s, n, profile_sample, &a, NULL, S->errmsg);
     free(s);
     if (st == CANOPY_SUCCESS && !a.fail && solution_descending(sol)) reverse_profile(p);
     if (st == CANOPY_SUCCESS && a.fail)

@@ -68,6 +68,12 @@ double pressure_scale(const canopy_solver *S, double P)
     return P / (M_PI * fmax(r0 * r0 - rE * rE, 0.1 * r0 * r0) * shoot_mean_shape(S));
 }
 
+/* A sample of an evaluation of the shooting equations (shoot_replay). */
+typedef struct {
+    double s, y[NY];
+    int zone;
+} shot_row;
+
 struct shooter {
     newton *nw;
     int N, mu; /* size of nw; mu < 0: dense */
@@ -79,7 +85,7 @@ struct shooter {
     double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
     /* the samples of the last evaluation at the result points (see
-       shoot_recorded), and what they are of */
+       shoot_replay), and what they are of */
     shot_row *rows;
     size_t nrows, cap;
     double *sout, sout_S, zb;
@@ -193,8 +199,8 @@ static void recorded(shooter *sh, const canopy_solver *S, const solution *sol, d
     sh->rec_valid = 1;
 }
 
-const shot_row *shoot_recorded(const canopy_solver *S, const shooter *sh, const solution *sol,
-                               size_t *n, double *yend)
+static const shot_row *recorded_rows(const canopy_solver *S, const shooter *sh, const solution *sol,
+                                     size_t *n, double *yend)
 {
     if (!sh || !sh->rec_valid || sol->start != sh->rec.start || sol->nseg != sh->rec.nseg ||
         sol->P != sh->rec.P || S->model.set.rtol != sh->rec_rtol ||
@@ -205,6 +211,19 @@ const shot_row *shoot_recorded(const canopy_solver *S, const shooter *sh, const 
     *n = sh->nrows;
     memcpy(yend, sh->rec_yend, sizeof sh->rec_yend);
     return sh->rows;
+}
+
+int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, sample_fn fn,
+                 void *user, double *yend)
+{
+    size_t n;
+    double y[NY];
+    const shot_row *rows = recorded_rows(S, sh, sol, &n, y);
+    if (!rows) return 0;
+    for (size_t i = 0; i < n && !fn(user, rows[i].s, rows[i].y, rows[i].zone); i++)
+        ;
+    if (yend) memcpy(yend, y, sizeof y);
+    return 1;
 }
 
 static int shooting_system(void *user, const double *v, double *f, double *jac)

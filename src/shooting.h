@@ -26,21 +26,17 @@ void shooter_free(shooter *sh);
    with fix, d(u with P in slot fix)/du_fix) is in tangent (may be NULL). */
 int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
                 double *tangent, int *iters, char *err);
-/* A sample of an evaluation of the shooting equations. */
-typedef struct {
-    double s, y[NY];
-    int zone;
-} shot_row;
-/* The samples at the result points (solution_points(S, RESULT_POINTS), and
-   the zone interfaces) of the last evaluation of the shooting equations, if
-   it was at exactly sol (layout, unknowns, load) with the solver's present
-   tolerances and pressure shape, in the order of integration, with the end
-   state in yend; else NULL. The trajectory solution_sample integrates (but
-   for zbar, which restarts at 0 in each segment and enters the error
-   control): it spares results.c one more integration of the root. From the
-   skirt only. */
-const shot_row *shoot_recorded(const canopy_solver *S, const shooter *sh, const solution *sol,
-                               size_t *n, double *yend);
+/* Every evaluation of the shooting equations from the skirt records its
+   samples at the result points (solution_points(S, RESULT_POINTS)) and the
+   zone interfaces. If the last one was at exactly sol (layout, unknowns,
+   load) with the solver's present tolerances and pressure shape, replays
+   them into fn (in the order of integration, until fn returns nonzero), puts
+   the end state in yend (may be NULL) and returns 1; else returns 0. The
+   trajectory solution_sample integrates (but for zbar, which restarts at 0
+   in each segment and enters the error control): it spares results.c one
+   more integration of the root. */
+int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, sample_fn fn,
+                 void *user, double *yend);
 /* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one
    segment, else 0. */
 double shoot_sensitivity(const shooter *sh);
