@@ -215,8 +215,9 @@ static int refined(vctx *c, double a, double b, double p0, double *d, int *comp,
 }
 
 /* The growth of the linearised meridian equations over the profile
-   interval [s_i, s_{i+1}]: the rate sqrt(E / (r N_s r)) of formulation.md
-   section 3 (shoot_kappa), the larger of its ends, times the length. */
+   interval [s_i, s_{i+1}]: the rate (E / (F r))^(1/2), F = r N_s, of
+   formulation.md section 3 (shoot_kappa), the larger of its ends, times the
+   length. */
 static double growth(const vctx *c, const canopy_profile *p, size_t i)
 {
     double k = 0.0;
