@@ -10,9 +10,7 @@
 #include <math.h>
 #include <string.h>
 
-static const char *PARABOLIC[][2] = {
-    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
-    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+static const char *PARABOLIC[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
 
 /* the parabola (55) as a user curve, coefficients in user data */
 static int parabola(double t, double x[2], double dx[2], double ddx[2], void *user)

@@ -16,16 +16,12 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *PARABOLIC[][2] = {
-    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
-    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+static const char *PARABOLIC[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
 /* The invariances checked here are exact; at rtol 1e-10 each solve is
    accurate to about 1e-9, well below the 1e-7 of the comparisons (at the
    default 1e-8 single shooting is accurate to about 1e-7, see
    docs/performance.md). */
-static const char *ELLIPTIC[][2] = {
-    {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"},        {"shape.c", "2"},
-    {"shape.height", "2.99"},  {"cords.length", "6"}, {"solver.rtol", "1e-10"}, {NULL, NULL}};
+static const char *ELLIPTIC[][2] = {PAPER_ELLIPTIC, {"solver.rtol", "1e-10"}, {NULL, NULL}};
 static const char *ORTHOTROPIC[][2] = {{"material.Es_h", "2"},
                                        {"material.Etheta_h", "1"},
                                        {"material.nu_s", "0.5"},

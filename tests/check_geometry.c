@@ -44,9 +44,7 @@ static void geometry_of(const char *kv[][2], geometry *g)
     canopy_scene_free(sc);
 }
 
-static const char *PARABOLA[][2] = {
-    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
-    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+static const char *PARABOLA[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
 
 /* R = c: a circle of radius 2 centred at z0 = 1, cut at z = 2.5 */
 static const char *CIRCLE[][2] = {

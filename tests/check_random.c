@@ -325,12 +325,8 @@ START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
 }
 END_TEST
 
-static const char *ELLIPTIC[][2] = {
-    {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"}, {"shape.c", "2"},
-    {"shape.height", "2.99"},  {"cords.length", "6"}, {NULL, NULL}};
-static const char *PARABOLIC[][2] = {
-    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
-    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
+static const char *ELLIPTIC[][2] = {PAPER_ELLIPTIC, {NULL, NULL}};
+static const char *PARABOLIC[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
 
 START_TEST(verify_should_accept_a_sound_solution_and_recover_its_pressure)
 {

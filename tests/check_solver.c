@@ -14,12 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *PARABOLIC[][2] = {
-    {"shape.type", "parabola"}, {"shape.a", "-1.9"},   {"shape.b", "2.9"}, {"shape.c", "2"},
-    {"shape.height", "2"},      {"cords.length", "4"}, {NULL, NULL}};
-static const char *ELLIPTIC[][2] = {
-    {"shape.type", "ellipse"}, {"shape.R", "3.3"},    {"shape.z0", "1"}, {"shape.c", "2"},
-    {"shape.height", "2.99"},  {"cords.length", "6"}, {NULL, NULL}};
+static const char *PARABOLIC[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
+static const char *ELLIPTIC[][2] = {PAPER_ELLIPTIC, {NULL, NULL}};
 
 static canopy_solver *solver_of(canopy_scene *sc)
 {

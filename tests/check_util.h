@@ -21,6 +21,21 @@
                       fabs(a_ - b_));                                                              \
     } while (0)
 
+/* The shapes and cords of examples/scenes/parabolic_hole.ini and
+   elliptic_hole.ini, as {key, value} pairs to open a table for scene_of. */
+#define PAPER_PARABOLIC                                                                            \
+    {"shape.type", "parabola"}, {"shape.a", "-1.9"}, {"shape.b", "2.9"}, {"shape.c", "2"},         \
+        {"shape.height", "2"},                                                                     \
+    {                                                                                              \
+        "cords.length", "4"                                                                        \
+    }
+#define PAPER_ELLIPTIC                                                                             \
+    {"shape.type", "ellipse"}, {"shape.R", "3.3"}, {"shape.z0", "1"}, {"shape.c", "2"},            \
+        {"shape.height", "2.99"},                                                                  \
+    {                                                                                              \
+        "cords.length", "6"                                                                        \
+    }
+
 /* Sets one key, failing the test with the library's message. */
 static inline void set(canopy_scene *sc, const char *key, const char *value)
 {
