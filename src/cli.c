@@ -10,7 +10,8 @@
  * failure.
  *
  * Output files are written to FILE.tmp.XXXXXX in the same directory and
- * renamed over FILE once complete, so a reader never sees half a file.
+ * renamed over FILE once complete, so a reader never sees half a file (a
+ * FILE that is not a regular file, such as /dev/null, is written directly).
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -130,7 +131,8 @@ static const char usage_batch[] =
 
 static const char usage_exit[] =
     "\n"
-    "Output files are written to FILE.tmp.XXXXXX and renamed over FILE when complete.\n"
+    "Output files are written to FILE.tmp.XXXXXX and renamed over FILE when complete\n"
+    "(a FILE that is not a regular file, such as /dev/null, is written directly).\n"
     "\n"
     "exit status:\n"
     "  0  success\n"
@@ -405,8 +407,10 @@ static int parse_range(const char *option, const char *text, int positive, int g
 /* ------------------------------------------------------------------------ */
 /* Output files                                                             */
 
-/* An output being written: standard output (path NULL) or a temporary file
-   that output_commit renames over path. */
+/* An output being written: standard output (path NULL), a temporary file
+   that output_commit renames over path, or (tmp NULL) a path that is not a
+   regular file, such as /dev/null or a named pipe, written directly: a
+   rename would replace it. */
 typedef struct {
     const char *path;
     char *tmp;
@@ -422,6 +426,15 @@ static int output_open(output *out, const char *path)
     out->tmp = NULL;
     out->fp = stdout;
     if (!path) return 0;
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (!(out->fp = fopen(path, "w"))) {
+            errorf("cannot write '%s': %s", path, strerror(errno));
+            out->fp = stdout;
+            return EXIT_OUTPUT;
+        }
+        return 0;
+    }
     out->tmp = malloc(strlen(path) + sizeof suffix);
     if (!out->tmp) {
         errorf("cannot write '%s': out of memory", path);
@@ -463,7 +476,13 @@ static int flush_stdout(void)
    Returns 0 or EXIT_OUTPUT after printing why (the temporary is removed). */
 static int output_commit(output *out)
 {
-    if (!out->tmp) return flush_stdout();
+    if (!out->tmp && out->fp == stdout) return flush_stdout();
+    if (!out->tmp) {
+        int failed = fflush(out->fp) != 0 || ferror(out->fp), err = errno;
+        if (fclose(out->fp) != 0 && !failed) failed = 1, err = errno;
+        if (failed) errorf("cannot write '%s': %s", out->path, strerror(err));
+        return failed ? EXIT_OUTPUT : 0;
+    }
     int failed = fflush(out->fp) != 0 || ferror(out->fp) || fsync(fileno(out->fp)) != 0;
     int err = errno;
     if (fclose(out->fp) != 0 && !failed) {

@@ -192,6 +192,20 @@ assert abs(r["load"] - 0.4) < 1e-12, r["load"]
         fail profile_over_a_directory_should_remove_its_temporary "$leftovers left"
     fi
 
+    # a path that is not a regular file (a named pipe here, /dev/null alike)
+    # is written directly: renaming a temporary over it would replace it
+    mkfifo "$work/pipe"
+    timeout 60 cat "$work/pipe" >"$work/piped.dat" &
+    reader=$!
+    run sweep "$work/scene.ini" --loads 0.2:0.4:3 --out "$work/pipe" --quiet
+    wait "$reader"
+    if [ "$rc" -eq 0 ] && [ -p "$work/pipe" ] && [ "$(grep -cv '^#' "$work/piped.dat")" -eq 3 ]; then
+        pass sweep_to_a_named_pipe_should_write_through_it_and_keep_it
+    else
+        fail sweep_to_a_named_pipe_should_write_through_it_and_keep_it \
+            "exit status $rc, pipe kept: $([ -p "$work/pipe" ] && echo yes || echo no): $err"
+    fi
+
     run sweep "$work/scene.ini" --loads 0.2:0.4:3 --out "$work/sweep.dat" --quiet
     if [ "$rc" -eq 0 ] && [ -f "$work/sweep.dat" ] &&
         head -n 1 "$work/sweep.dat" | grep -q '^# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s max_lambda_theta top_height max_rbar zones' &&
