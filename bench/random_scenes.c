@@ -12,9 +12,12 @@
  * CPU time per scene) and one line per scene that did not converge, with
  * its description: `canopy solve /dev/null --set WORD...` with the words of
  * the description reproduces it. --markdown FILE writes the same as a
- * markdown section (docs/hard_cases.md, "Random scenes").
+ * markdown section (docs/hard_cases.md, "Random scenes"); --table FILE one
+ * line per scene (seed, family, outcome, shots, CPU seconds, defect), to
+ * compare two builds seed by seed.
  *
- * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--quiet]
+ * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--table FILE]
+ *                      [--quiet]
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -44,6 +47,7 @@ typedef struct {
     unsigned long long seed;
     int family, outcome, status;
     double defect, cpu;
+    long shots; /* of the solve at load.P (-1: it did not converge) */
     char desc[DESC_LEN], msg[MSG_LEN];
 } scene_run;
 
@@ -120,6 +124,7 @@ static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
     st = canopy_solve(s, canopy_scene_load_P(sc), &res);
     r->cpu = cpu_now() - t0;
     r->status = st;
+    r->shots = st == CANOPY_SUCCESS ? (long)res.shots : -1;
     if (st == CANOPY_ELIMIT) {
         /* the same scene just below the limit load must solve */
         double limit = canopy_solver_limit_load(s), Pl = LIMIT_CHECK * limit;
@@ -264,14 +269,14 @@ static int cmp_category(const void *a, const void *b)
 static int usage(void)
 {
     fprintf(stderr, "usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] "
-                    "[--quiet]\n");
+                    "[--table FILE] [--quiet]\n");
     return 1;
 }
 
 int main(int argc, char **argv)
 {
     unsigned long long from = 1, to = 500;
-    const char *data_dir = "tests/data", *md_path = NULL;
+    const char *data_dir = "tests/data", *md_path = NULL, *table_path = NULL;
     int quiet = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
@@ -280,6 +285,8 @@ int main(int argc, char **argv)
             data_dir = argv[++i];
         } else if (strcmp(argv[i], "--markdown") == 0 && i + 1 < argc) {
             md_path = argv[++i];
+        } else if (strcmp(argv[i], "--table") == 0 && i + 1 < argc) {
+            table_path = argv[++i];
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
         } else if (isdigit((unsigned char)argv[i][0])) {
@@ -327,6 +334,19 @@ int main(int argc, char **argv)
                    r->outcome == DEFECT ? "defect" : canopy_status_word(r->status), r->msg,
                    r->desc);
         }
+    }
+    if (table_path) {
+        static const char *const words[] = {"converged", "defect", "failed", "limit"};
+        FILE *f = fopen(table_path, "w");
+        if (!f) {
+            fprintf(stderr, "random_scenes: cannot write %s\n", table_path);
+            return 4;
+        }
+        fprintf(f, "# seed family outcome shots cpu_seconds defect\n");
+        for (int i = 0; i < n; i++)
+            fprintf(f, "%llu %s %s %ld %.6f %.3g\n", runs[i].seed, family_names[runs[i].family],
+                    words[runs[i].outcome], runs[i].shots, runs[i].cpu, runs[i].defect);
+        fclose(f);
     }
     if (md_path) {
         FILE *f = fopen(md_path, "w");
