@@ -21,15 +21,15 @@
  * lambda_theta0 by small steps outwards from 1 (wide steps jump over the
  * narrow windows in which it changes sign) for a sign change between two
  * genuine trajectories (a sign change next to a broken one is bisected
- * until it is one, or shown to be a jump), refined on log(rbar_E / r_E),
- * then Newton. Where single shooting cannot resolve the ring condition at
- * the target (its sensitivity times the rounding error comes within
- * COLD_MARGIN of the stall tolerance), or its root fails the a-posteriori
- * check (solver.c), an anchor load where it can is sought just above the
- * target, then among loads of the order of the scene's own unit E L, then
- * just below; the continuation goes from there. A pressure
- * table that defeats all of this is reached by a homotopy from uniform
- * pressure, where the curve of zero reaction is exact.
+ * until it is one, or shown to be a jump), refined by Brent's method on
+ * log(rbar_E / r_E), then Newton. Where single shooting cannot resolve the
+ * ring condition at the target (its sensitivity times the rounding error
+ * comes within COLD_MARGIN of the stall tolerance), or its root fails the
+ * a-posteriori check (solver.c), an anchor load where it can is sought just
+ * above the target, then among loads of the order of the scene's own unit
+ * E L, then just below; the continuation goes from there. A pressure table
+ * that defeats all of this is reached by a homotopy from uniform pressure,
+ * where the curve of zero reaction is exact.
  */
 #include "continuation.h"
 #include "bc.h"
@@ -349,6 +349,12 @@ static int resolve(canopy_solver *S, double P, double p0, sample *a, sample *b)
     return 1;
 }
 
+static void swap_samples(sample *a, sample *b)
+{
+    sample t = *a;
+    *a = *b, *b = t;
+}
+
 /* The residual of a genuine trajectory as log(rbar_E / r_E), nearer linear
    in lambda_theta0 near the root (the trajectories grow exponentially at
    small loads); a broken one's sign. */
@@ -411,16 +417,29 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
     double lo = b[0].x, hi = b[1].x, flo = linear(&b[0]), fhi = linear(&b[1]);
     if (flip) flo = -flo, fhi = -fhi;
     int blo = b[0].broken, bhi = b[1].broken, bx;
-    /* Illinois steps while both ends are genuine trajectories, else
-       bisection; bisection too after two steps on the same side (near a
-       separatrix the residual has a knee that Illinois creeps along) */
-    double mid = lo, wlo = 1.0, whi = 1.0;
-    int side = 0, repeats = 0;
+    /* Brent's method on linear(): inverse quadratic interpolation or a
+       secant step while both ends are genuine trajectories, bisection
+       whenever that would not shrink the bracket fast enough (near the root
+       the residual can have a knee, steep on one side, that interpolation
+       creeps along) and while an end is broken. nb is the best point, na the
+       other end of the bracket, nc and nd the previous nb's (Brent 1973). */
+    sample nb = {hi, fhi, bhi}, na = {lo, flo, blo}, nc, nd = {0};
+    if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
+    nc = na;
+    double mid = lo;
+    int bisected = 1;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
-        mid = !blo && !bhi && repeats < 2
-                  ? (lo * whi * fhi - hi * wlo * flo) / (whi * fhi - wlo * flo)
-                  : 0.5 * (lo + hi);
-        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+        const double xa = na.x, fa = na.f, xb = nb.x, fb = nb.f, xc = nc.x, fc = nc.f;
+        mid = xb - fb * (xb - xa) / (fb - fa);
+        if (fa != fc && fb != fc)
+            mid = xa * fb * fc / ((fa - fb) * (fa - fc)) + xb * fa * fc / ((fb - fa) * (fb - fc)) +
+                  xc * fa * fb / ((fc - fa) * (fc - fb));
+        double q = 0.25 * (3.0 * xa + xb), last = bisected ? fabs(xb - xc) : fabs(xc - nd.x);
+        if (blo || bhi || !((mid > q && mid < xb) || (mid < q && mid > xb)) ||
+            fabs(mid - xb) >= 0.5 * last || !(mid > lo && mid < hi))
+            mid = 0.5 * (lo + hi), bisected = 1;
+        else
+            bisected = 0;
         sample m = {mid, 0.0, 0};
         m.f = ring_residual(S, P, p0, mid, &m.broken);
         double fm = flip ? -linear(&m) : linear(&m);
@@ -430,16 +449,17 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
            slope across a bracket between genuine trajectories is already
            too steep */
         if (p0 == 0.0 && !blo && !bhi && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
-        int now = fm < 0.0 ? -1 : 1;
-        repeats = now == side && repeats < 2 ? repeats + 1 : 0;
-        if (now < 0) {
-            lo = mid, flo = fm, blo = bx, wlo = 1.0;
-            if (side < 0) whi *= 0.5;
-        } else {
-            hi = mid, fhi = fm, bhi = bx, whi = 1.0;
-            if (side > 0) wlo *= 0.5;
-        }
-        side = now;
+        if (fm < 0.0)
+            lo = mid, flo = fm, blo = bx;
+        else
+            hi = mid, fhi = fm, bhi = bx;
+        nd = nc, nc = nb;
+        m.f = fm;
+        if ((fa < 0.0) != (fm < 0.0))
+            nb = m;
+        else
+            na = m;
+        if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;

@@ -174,6 +174,22 @@ static const char *kin_flag_text(int flag)
     }
 }
 
+/* The scaled norm of the residual at u, evaluated afresh (after a failed
+   line search KINSOL reports the norm at its last trial point, not at the
+   iterate it returns); -1 if the evaluation fails. */
+static double residual_norm_at(newton *nw)
+{
+    const double *u = N_VGetArrayPointer(nw->u), *fs = N_VGetArrayPointer(nw->fscale);
+    double *f = N_VGetArrayPointer(nw->b), s = 0.0;
+    nw->cache_valid = 0;
+    if (nw->fn(nw->user, u, f, nw->jac) != 0) return -1.0;
+    memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    nw->cache_valid = 1;
+    for (int i = 0; i < nw->n; i++)
+        s += f[i] * fs[i] * f[i] * fs[i];
+    return sqrt(s);
+}
+
 int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *uscale,
                  const double *fscale, double ftol, double steptol, double stall, int max_iters,
                  int *iters, double *fnorm, char *err)
@@ -195,14 +211,21 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     KINGetNumNonlinSolvIters(nw->kin, &nni);
     *iters = (int)nni;
     KINGetFuncNorm(nw->kin, fnorm);
+    const double stall_ftol = fmax(100.0 * ftol, stall);
+    /* a line search that finds no decrease where the residual is near the
+       noise of the integrations (their adaptive steps make it rough on that
+       scale) may have stopped at a root: judge the iterate, not the trial */
+    if (flag == KIN_LINESEARCH_NONCONV) {
+        double at_u = residual_norm_at(nw);
+        if (at_u >= 0.0) *fnorm = at_u;
+    }
     /* The residuals cannot fall below round-off amplified by the conditioning
        of shooting, which grows like 1e7 at small loads (formulation.md
        section 3): a step below steptol, or a line search that finds no
-       decrease, at a residual that is small in absolute terms (STALL_FTOL)
-       is a converged solve. (A huge Jacobian also makes tiny steps far from
-       the root, hence the bound; the result is checked once more against its
-       end conditions, see settle in solver.c.) */
-    double stall_ftol = fmax(100.0 * ftol, stall);
+       decrease, at a residual that is small in absolute terms
+       (solver.stall_ftol) is a converged solve. (A huge Jacobian also makes
+       tiny steps far from the root, hence the bound; the result is checked
+       once more against its end conditions, see settle in solver.c.) */
     if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol)
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
