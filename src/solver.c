@@ -457,7 +457,10 @@ static int hold_again(canopy_solver *S)
    integration error of single shooting's long trajectories defeats Newton
    and the start goes a long way round (a 20-load sweep from P = 0.05 took
    twice the shots at rtol 1e-4 as at 1e-8); the root found is then solved
-   again at the scene's tolerances. */
+   again at the scene's tolerances. Where that fails (the shots' integration
+   error defeats Newton near the root: P = 0.1 on parabolic_hole at rtol
+   1e-3), the root is kept with the tighter tolerances, which the solver
+   then keeps until its next cold start (as check_cold does). */
 #define COLD_RTOL 1e-8
 
 static int cold_start(canopy_solver *S, double Ps)
@@ -468,7 +471,10 @@ static int cold_start(canopy_solver *S, double Ps)
     if (st == CANOPY_SUCCESS) st = S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
     int back = set_tolerances(S, rtol, atol);
     if (st == CANOPY_SUCCESS) st = back;
-    return st == CANOPY_SUCCESS ? hold_again(S) : st;
+    if (st != CANOPY_SUCCESS) return st;
+    st = hold_again(S);
+    if (st == CANOPY_ENOCONV) st = set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
+    return st;
 }
 
 /* A cold start can end on

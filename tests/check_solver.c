@@ -167,6 +167,34 @@ START_TEST(pressure_and_skirt_stretch_should_converge_as_rtol_tightens)
 }
 END_TEST
 
+/* Loose tolerances: every load that solves at the default rtol solves at
+   rtol 1e-3 and 1e-4 too (atol = rtol / 100), within 100 rtol of it (the
+   bound of the a-posteriori check). At P = 0.1 the cold root at 1e-8 could
+   not be solved again at rtol 1e-3. */
+START_TEST(loose_tolerances_should_solve_within_100_rtol_of_the_default)
+{
+    const double loads[] = {0.1, 0.4, 1.0};
+    const char *tols[][2] = {{"1e-3", "1e-5"}, {"1e-4", "1e-6"}};
+    for (int i = 0; i < 3; i++) {
+        canopy_result ref = solve_scene(PARABOLIC, loads[i], NULL, NULL);
+        for (int k = 0; k < 2; k++) {
+            canopy_scene *sc = scene_of(PARABOLIC);
+            set(sc, "solver.rtol", tols[k][0]);
+            set(sc, "solver.atol", tols[k][1]);
+            canopy_result r = solve_once(sc, loads[i]);
+            canopy_scene_free(sc);
+            double bound = 100.0 * atof(tols[k][0]);
+            ck_assert_msg(fabs(r.pressure / ref.pressure - 1.0) <= bound,
+                          "P = %g, rtol %s: p %.10g against %.10g", loads[i], tols[k][0],
+                          r.pressure, ref.pressure);
+            ck_assert_msg(fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0) <= bound,
+                          "P = %g, rtol %s: lambda_theta0 %.10g against %.10g", loads[i],
+                          tols[k][0], r.lambda_theta0, ref.lambda_theta0);
+        }
+    }
+}
+END_TEST
+
 /* Two independent routes: shooting from the skirt up and from the ring down
    (unknowns F_E, p) solve different discretised problems; they agree to the
    tolerance. */
@@ -365,6 +393,7 @@ static Suite *solver_suite(void)
     TCase *num = tcase_create("numerics");
     tcase_set_timeout(num, 120);
     tcase_add_test(num, pressure_and_skirt_stretch_should_converge_as_rtol_tightens);
+    tcase_add_test(num, loose_tolerances_should_solve_within_100_rtol_of_the_default);
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
