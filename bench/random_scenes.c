@@ -13,8 +13,9 @@
  * its description: `canopy solve /dev/null --set WORD...` with the words of
  * the description reproduces it. --markdown FILE writes the same as a
  * markdown section (docs/hard_cases.md, "Random scenes"); --table FILE one
- * line per scene (seed, family, outcome, shots, CPU seconds, defect), to
- * compare two builds seed by seed.
+ * line per scene (seed, family, outcome, shots, CPU seconds, defect, ODE
+ * steps), to compare two builds seed by seed (the counts are exact, CPU
+ * times on a shared machine are not).
  *
  * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--table FILE]
  *                      [--quiet]
@@ -48,6 +49,7 @@ typedef struct {
     int family, outcome, status;
     double defect, cpu;
     long shots; /* of the solve at load.P (-1: it did not converge) */
+    long steps; /* its ODE steps (-1 likewise) */
     char desc[DESC_LEN], msg[MSG_LEN];
 } scene_run;
 
@@ -125,6 +127,7 @@ static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
     r->cpu = cpu_now() - t0;
     r->status = st;
     r->shots = st == CANOPY_SUCCESS ? (long)res.shots : -1;
+    r->steps = st == CANOPY_SUCCESS ? (long)res.ode_steps : -1;
     if (st == CANOPY_ELIMIT) {
         /* the same scene just below the limit load must solve */
         double limit = canopy_solver_limit_load(s), Pl = LIMIT_CHECK * limit;
@@ -342,10 +345,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "random_scenes: cannot write %s\n", table_path);
             return 4;
         }
-        fprintf(f, "# seed family outcome shots cpu_seconds defect\n");
+        fprintf(f, "# seed family outcome shots cpu_seconds defect steps\n");
         for (int i = 0; i < n; i++)
-            fprintf(f, "%llu %s %s %ld %.6f %.3g\n", runs[i].seed, family_names[runs[i].family],
-                    words[runs[i].outcome], runs[i].shots, runs[i].cpu, runs[i].defect);
+            fprintf(f, "%llu %s %s %ld %.6f %.3g %ld\n", runs[i].seed, family_names[runs[i].family],
+                    words[runs[i].outcome], runs[i].shots, runs[i].cpu, runs[i].defect,
+                    runs[i].steps);
         fclose(f);
     }
     if (md_path) {

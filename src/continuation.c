@@ -5,8 +5,10 @@
  * in few Newton iterations and shrinks fourfold after a failure, within
  * [solver.step_min, solver.step_max] (AUTO-07p's DSMIN, DSMAX). The predictor
  * is the exact tangent du/dP = -J^-1 dF/dP of the held root with the
- * curvature from the solution before it, in log |u| where u keeps its sign
- * (exact for the power laws of the small-load limit). After each step the
+ * curvature from the solution before it, or the cubic Hermite through both
+ * roots and both tangents for a step no longer than the last, in
+ * log |u| where u keeps its sign (exact for the power laws of the small-load
+ * limit). After each step the
  * layout follows the growth of the linearised problem (shooting.c): one
  * segment while single shooting is well conditioned, more where it is not.
  *
@@ -82,8 +84,8 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
 
 struct history {
     solution prev; /* the solution before the held one, on the held layout (nseg 0: none) */
-    double *tangent;
-    int have_tangent;
+    double *tangent, *prev_tangent; /* du/dP at the held solution and at prev */
+    int have_tangent, have_prev_tangent;
     double budget; /* growth per segment in force */
 };
 
@@ -95,9 +97,9 @@ history *history_alloc(void)
 void history_clear(history *h)
 {
     solution_free(&h->prev);
-    free(h->tangent);
-    h->tangent = NULL;
-    h->have_tangent = 0;
+    free(h->tangent), free(h->prev_tangent);
+    h->tangent = h->prev_tangent = NULL;
+    h->have_tangent = h->have_prev_tangent = 0;
 }
 
 void history_free(history *h)
@@ -122,6 +124,9 @@ static int tangent_room(history *h, int N)
     double *t = realloc(h->tangent, (size_t)N * sizeof *t);
     if (!t) return -1;
     h->tangent = t;
+    t = realloc(h->prev_tangent, (size_t)N * sizeof *t);
+    if (!t) return -1;
+    h->prev_tangent = t;
     return 0;
 }
 
@@ -151,12 +156,14 @@ static int solve_and_hold_if(canopy_solver *S, solution *sol, int max_iters, dou
             solution tmp = h->prev;
             h->prev = S->held.sol;
             S->held.sol = tmp;
+            memcpy(h->prev_tangent, h->tangent, (size_t)N * sizeof *t);
+            h->have_prev_tangent = h->have_tangent;
         }
         if (solution_copy(&S->held.sol, sol) != 0) {
             free(t);
             return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
         }
-        if (h->prev.nseg != sol->nseg) solution_free(&h->prev);
+        if (h->prev.nseg != sol->nseg) solution_free(&h->prev), h->have_prev_tangent = 0;
         memcpy(h->tangent, t, (size_t)N * sizeof *t);
         h->have_tangent = 1;
         for (int i = 0; i < N; i++)
@@ -181,7 +188,8 @@ static void predict(const canopy_solver *S, double P, solution *out)
     double x = log(P), x0 = log(sol->P), h = x - x0;
     int have_prev = pv->nseg == sol->nseg && pv->P > 0.0;
     double d = have_prev ? log(pv->P) - x0 : 0.0;
-    int curved = have_prev && fabs(h) <= 2.0 * fabs(d);
+    int curved = have_prev && fabs(h) <= 2.0 * fabs(d),
+        cubic = curved && hh->have_prev_tangent && fabs(h) <= fabs(d) && !getenv("NOCUBIC");
     out->P = P;
     for (int i = 0; i < N; i++) {
         double v = sol->u[i];
@@ -190,14 +198,23 @@ static void predict(const canopy_solver *S, double P, solution *out)
             continue;
         }
         double vp = have_prev ? pv->u[i] : v, dv = hh->tangent[i] * sol->P; /* du/dx */
-        if (v != 0.0 && (!curved || vp * v > 0.0)) {
-            double w = log(fabs(v)), dw = dv / v;
-            double c = curved ? (log(fabs(vp)) - w - dw * d) / (d * d) : 0.0;
-            out->u[i] = copysign(exp(w + (dw + c * h) * h), v);
-        } else {
-            double c = curved ? (vp - v - dv * d) / (d * d) : 0.0;
-            out->u[i] = v + (dv + c * h) * h;
+        double dvp = cubic ? hh->prev_tangent[i] * pv->P : 0.0;
+        int logs = v != 0.0 && (!curved || vp * v > 0.0);
+        /* in w = log |u| or u: w, dw/dx here and, with the solution before,
+           the quadratic through it or the cubic (Hermite) with its slope too;
+           the cubic only as far out as the last step (a kink of u(P) between
+           the two roots, where a zone appears, makes its h^3 term large) */
+        double w = logs ? log(fabs(v)) : v, dw = logs ? dv / v : dv, a = 0.0, b = 0.0;
+        if (curved) {
+            double wp = logs ? log(fabs(vp)) : vp, A = (wp - w - dw * d) / (d * d);
+            a = A;
+            if (cubic) {
+                double B = ((logs ? dvp / vp : dvp) - dw) / d;
+                b = (B - 2.0 * A) / d, a = 3.0 * A - B;
+            }
         }
+        double wn = w + (dw + (a + b * h) * h) * h;
+        out->u[i] = logs ? copysign(exp(wn), v) : wn;
     }
 }
 
@@ -240,6 +257,7 @@ static int adapt(canopy_solver *S, int may_merge, int split)
             /* the previous root on one segment keeps the predictor curved */
             solution_free(&h->prev);
             h->prev = tp;
+            h->have_prev_tangent = 0;
             tp.s = tp.u = NULL;
         }
         solution_free(&tp);
@@ -250,7 +268,7 @@ static int adapt(canopy_solver *S, int may_merge, int split)
     h->prev = tp;
     solution_free(&S->held.sol);
     S->held.sol = t;
-    h->have_tangent = 0;
+    h->have_tangent = h->have_prev_tangent = 0;
     /* a root on the new layout, with its tangent */
     solution g = {0};
     if (solution_copy(&g, &S->held.sol) != 0)
@@ -548,6 +566,7 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
     solution_free(&g);
     S->model.pr.tau = 1.0, S->model.fmean = f1;
     solution_free(&S->held.hist->prev); /* a root of another pressure shape */
+    S->held.hist->have_prev_tangent = 0;
     return st;
 }
 

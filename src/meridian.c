@@ -467,6 +467,11 @@ void meridian_set_apex(meridian *m, double N, double lambda)
     m->apex_lambda = lambda;
 }
 
+void meridian_add_stats(meridian *m, long nrhs, long nsteps, long nshots)
+{
+    m->nrhs += nrhs, m->nsteps += nsteps, m->nshots += nshots;
+}
+
 void meridian_reset_stats(meridian *m)
 {
     m->nrhs = m->nsteps = m->nshots = 0;

@@ -64,5 +64,7 @@ void meridian_set_apex(meridian *m, double N, double lambda);
 int meridian_set_tolerances(meridian *m, double rtol, double atol);
 void meridian_stats(const meridian *m, long *nrhs, long *nsteps, long *nshots);
 void meridian_reset_stats(meridian *m);
+/* Adds the work of another integrator (a solver started from) to the counters. */
+void meridian_add_stats(meridian *m, long nrhs, long nsteps, long nshots);
 
 #endif /* CANOPY_MERIDIAN_H */

@@ -82,6 +82,7 @@ struct shooter {
     canopy_solver *S;
     const solution *sol;
     int fix;     /* the unknown held (its slot carries P), or -1 */
+    int evals;   /* evaluations of this solve so far */
     double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
     /* the samples of the last evaluation at the result points (see
@@ -166,11 +167,13 @@ static int record_row(void *user, double s, const double *y, int zone)
 }
 
 /* Starts the record of an evaluation; whether it records: from the skirt
-   only, where the result points come in the order of integration. */
-static int recording(shooter *sh, const canopy_solver *S, const solution *sol)
+   only, where the result points come in the order of integration, and not
+   at the guess (want = 0), which is the root only when the predictor
+   already meets the tolerances (the results then integrate once more). */
+static int recording(shooter *sh, const canopy_solver *S, const solution *sol, int want)
 {
     sh->rec_valid = 0, sh->nrows = 0, sh->zb = 0.0;
-    if (sol->start != BC_SKIRT) return sh->rec_ok = 0;
+    if (sol->start != BC_SKIRT || !want) return sh->rec_ok = 0;
     if (!sh->sout || sh->sout_S != S->model.geo.S) {
         free(sh->sout);
         sh->sout = solution_points(S, RESULT_POINTS);
@@ -238,7 +241,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
     if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
     double y0[NY], y[NYS], d0[2][3], dP0[3], p;
-    int rec = recording(sh, S, sol);
+    int rec = recording(sh, S, sol, sh->evals++ > 0 || getenv("RECALL"));
     size_t io = 0;
     for (int k = 0; k < n; k++) {
         const int c0 = k == 0 ? 0 : solution_block(k), nc = k == 0 ? 2 : 4;
@@ -336,7 +339,7 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     int st = shooter_size(sh, N, err);
     *iters = 0;
     if (st != CANOPY_SUCCESS) return st;
-    sh->S = S, sh->sol = sol, sh->fix = fix, sh->u0 = fix >= 0 ? sol->u[fix] : 0.0;
+    sh->S = S, sh->sol = sol, sh->fix = fix, sh->u0 = fix >= 0 ? sol->u[fix] : 0.0, sh->evals = 0;
     const double P = sol->P, ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     double *v = malloc((size_t)N * sizeof *v), fnorm;
     if (!v) return set_error(err, CANOPY_ENOMEM, "out of memory");

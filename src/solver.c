@@ -362,6 +362,13 @@ static int apex_cold(canopy_solver *S, double P)
     drop_solution(S);
     st = continuation_hold(S, &g);
 done:
+    if (H) {
+        /* the work of the canopy with a hole counts as this solve's */
+        long nrhs, nsteps, nshots;
+        meridian_stats(H->model.mer, &nrhs, &nsteps, &nshots);
+        meridian_add_stats(S->model.mer, nrhs, nsteps, nshots);
+        S->held.newton_iterations += H->held.newton_iterations;
+    }
     solution_free(&g);
     canopy_profile_free(hp);
     canopy_solver_free(H);
