@@ -189,7 +189,7 @@ static void predict(const canopy_solver *S, double P, solution *out)
     int have_prev = pv->nseg == sol->nseg && pv->P > 0.0;
     double d = have_prev ? log(pv->P) - x0 : 0.0;
     int curved = have_prev && fabs(h) <= 2.0 * fabs(d),
-        cubic = curved && hh->have_prev_tangent && fabs(h) <= fabs(d) && !getenv("NOCUBIC");
+        cubic = curved && hh->have_prev_tangent && fabs(h) <= fabs(d);
     out->P = P;
     for (int i = 0; i < N; i++) {
         double v = sol->u[i];

@@ -324,8 +324,7 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     int flag = KIN_FIRST_SYSFUNC_ERR, first = 0, stepped = 0;
     long nni = 0;
     *fnorm = 0.0;
-    if (max_iters >= 2 && !getenv("NOQUICK"))
-        first = first_step(nw, uscale, ftol, steptol, stall_ftol, fnorm);
+    if (max_iters >= 2) first = first_step(nw, uscale, ftol, steptol, stall_ftol, fnorm);
     if (first == 1) {
         flag = KIN_SUCCESS, stepped = 1;
     } else if (first == 0) {

@@ -241,7 +241,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
     if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
     double y0[NY], y[NYS], d0[2][3], dP0[3], p;
-    int rec = recording(sh, S, sol, sh->evals++ > 0 || getenv("RECALL"));
+    int rec = recording(sh, S, sol, sh->evals++ > 0);
     size_t io = 0;
     for (int k = 0; k < n; k++) {
         const int c0 = k == 0 ? 0 : solution_block(k), nc = k == 0 ? 2 : 4;
