@@ -6,11 +6,11 @@
  * [solver.step_min, solver.step_max] (AUTO-07p's DSMIN, DSMAX). The predictor
  * is the exact tangent du/dP = -J^-1 dF/dP of the held root with the
  * curvature from the solution before it, or the cubic Hermite through both
- * roots and both tangents for a step no longer than the last, in
- * log |u| where u keeps its sign (exact for the power laws of the small-load
- * limit). After each step the
- * layout follows the growth of the linearised problem (shooting.c): one
- * segment while single shooting is well conditioned, more where it is not.
+ * roots and both tangents for a step no longer than the last, in log |u|
+ * where u keeps its sign (exact for the power laws of the small-load limit).
+ * After each step the layout follows the growth of the linearised problem
+ * (shooting.c): one segment while single shooting is well conditioned, more
+ * where it is not.
  *
  * Limit loads: where no equilibrium exists beyond some load (a fold of the
  * curve u(P)), steps in P fail however short. The continuation then holds
