@@ -144,6 +144,25 @@ const solution *result_solution(const canopy_solver *S)
     return S->held.ring.nseg > 0 ? &S->held.ring : &S->held.sol;
 }
 
+/* Under uniform pressure with a hole the axial balance is exact in closed
+   form (formulation.md section 4, identity 1): at the solution
+   p = P / (pi (rbar0^2 - r_E^2)). Its relative error is A = 2 rbar0^2 /
+   (rbar0^2 - r_E^2) times that of lambda_theta0. The solved p carries the
+   integration error of the end conditions through J^-1; where that error
+   is the larger one (shoot_pressure_gain above A: 3 to 40 times that of
+   lambda_theta0 on the parabolic and elliptic canopies, about as large on
+   the flat ones) p comes from the identity instead (README, "Pressure from
+   the axial balance"). The profile stays the trajectory of the solved p,
+   which differs by about the integration error. */
+static void identity_pressure(const canopy_solver *S, const solution *sol, canopy_result *res)
+{
+    if (S->model.pr.dist != PRES_UNIFORM || sol->start != BC_SKIRT) return;
+    double rb0 = S->model.r0 * sol->u[0], rE = S->model.geo.rE;
+    double a = rb0 * rb0 - rE * rE;
+    if (a > 0.0 && 2.0 * rb0 * rb0 / a < shoot_pressure_gain(S, sol))
+        res->pressure = res->load / (M_PI * a);
+}
+
 int solution_results(canopy_solver *S, canopy_result *res)
 {
     const solution *sol = result_solution(S);
@@ -213,6 +232,7 @@ int solution_results(canopy_solver *S, canopy_result *res)
         res->top_height = yend[Y_ZB];
         res->reaction = 2.0 * M_PI * yend[Y_F] * sin(yend[Y_PHB]);
     }
+    identity_pressure(S, sol, res);
     return CANOPY_SUCCESS;
 }
 

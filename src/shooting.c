@@ -390,6 +390,31 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     return CANOPY_SUCCESS;
 }
 
+double shoot_pressure_gain(const canopy_solver *S, const solution *sol)
+{
+    const shooter *sh = S->held.sh;
+    const int N = solution_unknowns(sol->nseg);
+    if (!sh || sh->fix >= 0 || sh->N != N || sol->start != BC_SKIRT ||
+        !newton_last_jacobian(sh->nw, sol->u))
+        return 0.0;
+    /* the responses of (lambda_theta0, p) to a unit error in each end
+       condition: the last two columns of J^-1 */
+    double *b = calloc(2 * (size_t)N, sizeof *b), du[2][2];
+    if (!b) return 0.0;
+    for (int k = 0; k < 2; k++) {
+        b[N - 2 + k] = 1.0;
+        if (newton_tangent(sh->nw, sol->u, b, b + N) != 0) {
+            free(b);
+            return 0.0;
+        }
+        du[k][0] = b[N] / sol->u[0], du[k][1] = b[N + 1] / sol->u[1];
+        b[N - 2 + k] = 0.0;
+    }
+    free(b);
+    double l = hypot(du[0][0], du[1][0]), p = hypot(du[0][1], du[1][1]);
+    return l > 0.0 ? p / l : 0.0;
+}
+
 double shoot_sensitivity(const shooter *sh)
 {
     return sh->sens;

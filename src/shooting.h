@@ -40,6 +40,11 @@ int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol,
 /* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one
    segment, else 0. */
 double shoot_sensitivity(const shooter *sh);
+/* For the held root sol from the skirt: the relative error of p over that
+   of lambda_theta0 that equal integration errors in the two end conditions
+   cause, from the Jacobian of the last evaluation (J^-1 restricted to the
+   end conditions); 0 when that Jacobian is not at sol. */
+double shoot_pressure_gain(const canopy_solver *S, const solution *sol);
 /* The growth int kappa ds of the layout from its node values (no
    integration): the total and the largest over one segment. */
 double shoot_growth(const canopy_solver *S, const solution *sol, double *worst);

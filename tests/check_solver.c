@@ -167,6 +167,36 @@ START_TEST(pressure_and_skirt_stretch_should_converge_as_rtol_tightens)
 }
 END_TEST
 
+/* Tolerance proportionality of the two unknowns on parabolic_hole: within
+   rtol (atol = rtol / 100) of the values at rtol 1e-12, cold, at small,
+   medium and large loads. The pressure of the shooting alone was 1.1 rtol
+   off at P = 0.4 and rtol 1e-8; from the axial balance (results.c) it is
+   within a quarter of that. */
+START_TEST(pressure_and_skirt_stretch_should_be_within_rtol)
+{
+    const double loads[] = {0.1, 0.4, 1.0};
+    const char *tols[][2] = {{"1e-6", "1e-8"}, {"1e-8", "1e-10"}};
+    for (int i = 0; i < 3; i++) {
+        canopy_scene *sc = scene_of(PARABOLIC);
+        set(sc, "solver.rtol", "1e-12");
+        set(sc, "solver.atol", "1e-14");
+        canopy_result ref = solve_once(sc, loads[i]);
+        for (int k = 0; k < 2; k++) {
+            set(sc, "solver.rtol", tols[k][0]);
+            set(sc, "solver.atol", tols[k][1]);
+            canopy_result r = solve_once(sc, loads[i]);
+            double rtol = atof(tols[k][0]);
+            double ep = fabs(r.pressure / ref.pressure - 1.0);
+            double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
+            ck_assert_msg(ep <= rtol && el <= rtol,
+                          "P = %g, rtol %s: errors of p %.3g and lambda_theta0 %.3g", loads[i],
+                          tols[k][0], ep, el);
+        }
+        canopy_scene_free(sc);
+    }
+}
+END_TEST
+
 /* Loose tolerances: every load that solves at the default rtol solves at
    rtol 1e-3 and 1e-4 too (atol = rtol / 100), within 100 rtol of it (the
    bound of the a-posteriori check). At P = 0.1 the cold root at 1e-8 could
@@ -393,6 +423,7 @@ static Suite *solver_suite(void)
     TCase *num = tcase_create("numerics");
     tcase_set_timeout(num, 120);
     tcase_add_test(num, pressure_and_skirt_stretch_should_converge_as_rtol_tightens);
+    tcase_add_test(num, pressure_and_skirt_stretch_should_be_within_rtol);
     tcase_add_test(num, loose_tolerances_should_solve_within_100_rtol_of_the_default);
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
