@@ -254,13 +254,16 @@ int newton_jacobian_at(newton *nw, const double *u)
     return 0;
 }
 
-int newton_tangent(newton *nw, const double *u, const double *b, double *x)
+int newton_tangent(newton *nw, const double *u, int nrhs, const double *b, double *x)
 {
+    const size_t n = (size_t)nw->n;
     if (newton_jacobian_at(nw, u) != 0) return -1;
     load_jacobian(nw, nw->J);
-    memcpy(N_VGetArrayPointer(nw->b), b, (size_t)nw->n * sizeof(double));
-    if (SUNLinSolSetup(nw->LS, nw->J) != 0 || SUNLinSolSolve(nw->LS, nw->J, nw->x, nw->b, 0.0) != 0)
-        return -1;
-    memcpy(x, N_VGetArrayPointer(nw->x), (size_t)nw->n * sizeof(double));
+    if (SUNLinSolSetup(nw->LS, nw->J) != 0) return -1;
+    for (int k = 0; k < nrhs; k++) {
+        memcpy(N_VGetArrayPointer(nw->b), b + k * n, n * sizeof(double));
+        if (SUNLinSolSolve(nw->LS, nw->J, nw->x, nw->b, 0.0) != 0) return -1;
+        memcpy(x + k * n, N_VGetArrayPointer(nw->x), n * sizeof(double));
+    }
     return 0;
 }

@@ -32,10 +32,11 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
    root just found, as a rule), else NULL. */
 const double *newton_last_jacobian(const newton *nw, const double *u);
 
-/* Solves J x = b with the Jacobian at u of the system last solved: that of
-   the last evaluation if it was made at u (as a rule), else of a new one.
-   Returns 0, or -1 if the evaluation fails or J is singular. */
-int newton_tangent(newton *nw, const double *u, const double *b, double *x);
+/* Solves J x_k = b_k (k < nrhs; b and x hold the n-vectors one after the
+   other) with the Jacobian at u of the system last solved, factored once:
+   that of the last evaluation if it was made at u (as a rule), else of a
+   new one. Returns 0, or -1 if the evaluation fails or J is singular. */
+int newton_tangent(newton *nw, const double *u, int nrhs, const double *b, double *x);
 /* Makes the Jacobian of the last evaluation the one at u (evaluating there if
    needed). Returns 0 or -1. */
 int newton_jacobian_at(newton *nw, const double *u);

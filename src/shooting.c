@@ -369,7 +369,7 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
             const double *b = sh->fix >= 0 ? sh->col0 : sh->dfdP;
             for (int i = 0; i < N; i++)
                 sh->rhs[i] = -b[i];
-            if (newton_tangent(sh->nw, v, sh->rhs, tangent) != 0)
+            if (newton_tangent(sh->nw, v, 1, sh->rhs, tangent) != 0)
                 for (int i = 0; i < N; i++)
                     tangent[i] = NAN;
         } else {
@@ -399,20 +399,16 @@ double shoot_pressure_gain(const canopy_solver *S, const solution *sol)
         return 0.0;
     /* the responses of (lambda_theta0, p) to a unit error in each end
        condition: the last two columns of J^-1 */
-    double *b = calloc(2 * (size_t)N, sizeof *b), du[2][2];
+    double *b = calloc(4 * (size_t)N, sizeof *b), *x = b + 2 * N;
     if (!b) return 0.0;
-    for (int k = 0; k < 2; k++) {
-        b[N - 2 + k] = 1.0;
-        if (newton_tangent(sh->nw, sol->u, b, b + N) != 0) {
-            free(b);
-            return 0.0;
-        }
-        du[k][0] = b[N] / sol->u[0], du[k][1] = b[N + 1] / sol->u[1];
-        b[N - 2 + k] = 0.0;
+    b[N - 2] = b[2 * N - 1] = 1.0;
+    double g = 0.0;
+    if (newton_tangent(sh->nw, sol->u, 2, b, x) == 0) {
+        double l = hypot(x[0], x[N]) / fabs(sol->u[0]), p = hypot(x[1], x[N + 1]) / fabs(sol->u[1]);
+        if (l > 0.0) g = p / l;
     }
     free(b);
-    double l = hypot(du[0][0], du[1][0]), p = hypot(du[0][1], du[1][1]);
-    return l > 0.0 ? p / l : 0.0;
+    return g;
 }
 
 double shoot_sensitivity(const shooter *sh)
