@@ -163,7 +163,7 @@ typedef struct {
     long rhs_evaluations;                  /* ODE right-hand-side evaluations */
     long ode_steps;                        /* CVODE steps */
     long shots;                            /* meridian integrations */
-    double residual_norm;                  /* final max-norm of the shooting residuals */
+    double residual_norm;                  /* final max-norm of the shooting residuals (README) */
     double cpu_seconds;                    /* CPU time of this solve (the calling thread's) */
     double max_rbar;   /* the largest deformed radius (the inflated radius; max_rbar / r(C)
                           is the inflated-to-constructed ratio) */

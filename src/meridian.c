@@ -95,6 +95,26 @@ int meridian_zone_of(const meridian *m, double s, const double *y)
     return pv.margin >= 0.0 ? ZONE_TAUT : ZONE_WRINKLED;
 }
 
+/* The state's own equations (the head of the file); returns d phb / ds. */
+static inline double state_slope(const double *y, double ls, double Nt, double p, double c,
+                                 double sn, double *f)
+{
+    f[Y_RB] = -ls * c;
+    f[Y_ZB] = ls * sn;
+    f[Y_PHB] = (Nt * sn - p * ls * y[Y_RB]) / y[Y_F];
+    f[Y_F] = -Nt * c;
+    return f[Y_PHB];
+}
+
+int meridian_slope(const meridian *m, double p0, double s, const double *y, int zone, double *dy)
+{
+    point_values pv;
+    if (!(y[Y_F] > 0.0) || meridian_point(m, s, y, zone, &pv) != 0) return -1;
+    state_slope(y, pv.ls, pv.Nt, p0 * pressure_shape(m->pr, s / m->geo->S), cos(y[Y_PHB]),
+                sin(y[Y_PHB]), dy);
+    return 0;
+}
+
 static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
 {
     meridian *m = user;
@@ -115,11 +135,7 @@ static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
     }
     double fp = pressure_shape(m->pr, s / m->geo->S), p = m->p0 * fp;
     double c = cos(phb), sn = sin(phb);
-    double fphb = (Nt * sn - p * ls * rb) / F;
-    f[Y_RB] = -ls * c;
-    f[Y_ZB] = ls * sn;
-    f[Y_PHB] = fphb;
-    f[Y_F] = -Nt * c;
+    double fphb = state_slope(y, ls, Nt, p, c, sn, f);
 
     if (m->cur != &m->full) {
         m->nrhs++;
@@ -155,6 +171,12 @@ static double margin_slope(const point_values *pv, const double *y)
     double dNs = (-pv->Nt * c - pv->Ns * pv->r_s) / pv->r;
     double dlt = (-pv->ls * c - pv->lt * pv->r_s) / pv->r;
     return pv->dmargin[0] * dNs + pv->dmargin[1] * dlt;
+}
+
+double meridian_margin_slope(const meridian *m, double s, const double *y, int zone)
+{
+    point_values pv;
+    return meridian_point(m, s, y, zone, &pv) == 0 ? margin_slope(&pv, y) : NAN;
 }
 
 /* The roots: the margin (zone interfaces), its extrema (where a zone thinner

@@ -56,6 +56,13 @@ int meridian_failure(const meridian *m, double *s, double *y);
 int meridian_point(const meridian *m, double s, const double *y, int zone, point_values *pv);
 int meridian_zone_of(const meridian *m, double s, const double *y);
 
+/* d(rb, zb, phb, F)/ds at a state (NY values of dy) in the given zone, at
+   pressure magnitude p0; 0, or -1 if the state has no stretch. */
+int meridian_slope(const meridian *m, double p0, double s, const double *y, int zone, double *dy);
+/* d/ds of the wrinkle margin N_theta,taut - N_cr along the trajectory
+   through a state; NAN if the state has no stretch. */
+double meridian_margin_slope(const meridian *m, double s, const double *y, int zone);
+
 /* The limits N_s and lambda_theta at r = 0 for meridian_point (the apex). */
 void meridian_set_apex(meridian *m, double N, double lambda);
 

@@ -33,7 +33,9 @@ struct newton {
     void *user;
     double *jac;     /* Jacobian at the last evaluation, column-major or band */
     double *cache_u; /* where it was evaluated */
+    double *cache_f; /* and the residuals there */
     int cache_valid;
+    int primed;    /* newton_prime evaluated at cache_u for the next solve */
     int last_fail; /* status of the last failed evaluation */
 };
 
@@ -41,13 +43,19 @@ static int kin_func(N_Vector uv, N_Vector fv, void *data)
 {
     newton *nw = data;
     const double *u = N_VGetArrayPointer(uv);
+    const size_t n = (size_t)nw->n;
+    if (nw->cache_valid && memcmp(u, nw->cache_u, n * sizeof(double)) == 0) {
+        memcpy(N_VGetArrayPointer(fv), nw->cache_f, n * sizeof(double));
+        return 0;
+    }
     int st = nw->fn(nw->user, u, N_VGetArrayPointer(fv), nw->jac);
     if (st != 0) {
         nw->cache_valid = 0;
         nw->last_fail = st;
         return st == CANOPY_EINTEGRATE ? 1 : -1;
     }
-    memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    memcpy(nw->cache_u, u, n * sizeof(double));
+    memcpy(nw->cache_f, N_VGetArrayPointer(fv), n * sizeof(double));
     nw->cache_valid = 1;
     return 0;
 }
@@ -95,8 +103,9 @@ newton *newton_alloc(int n, int mu, int ml, char *err)
     nw->n = n, nw->mu = mu, nw->ml = ml;
     size_t jsize = mu < 0 ? (size_t)n * n : (size_t)n * (mu + ml + 1);
     nw->jac = calloc(jsize, sizeof(double));
-    nw->cache_u = calloc((size_t)n, sizeof(double));
+    nw->cache_u = calloc(2 * (size_t)n, sizeof(double));
     if (!nw->jac || !nw->cache_u) goto fail;
+    nw->cache_f = nw->cache_u + n;
     if (compat_context_create(&nw->ctx) != 0) goto fail;
     nw->u = N_VNew_Serial(n, nw->ctx);
     nw->uscale = N_VNew_Serial(n, nw->ctx);
@@ -184,6 +193,7 @@ static double residual_norm_at(newton *nw)
     nw->cache_valid = 0;
     if (nw->fn(nw->user, u, f, nw->jac) != 0) return -1.0;
     memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    memcpy(nw->cache_f, f, (size_t)nw->n * sizeof(double));
     nw->cache_valid = 1;
     for (int i = 0; i < nw->n; i++)
         s += f[i] * fs[i] * f[i] * fs[i];
@@ -195,7 +205,9 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
                  int *iters, double *fnorm, char *err)
 {
     int n = nw->n;
-    nw->fn = fn, nw->user = user, nw->cache_valid = 0, nw->last_fail = 0;
+    /* the evaluation of newton_prime, if it was made at u, is the first */
+    nw->cache_valid = nw->primed && memcmp(u, nw->cache_u, (size_t)n * sizeof(double)) == 0;
+    nw->fn = fn, nw->user = user, nw->primed = 0, nw->last_fail = 0;
     double *uv = N_VGetArrayPointer(nw->u), *us = N_VGetArrayPointer(nw->uscale);
     double *fs = N_VGetArrayPointer(nw->fscale);
     for (int i = 0; i < n; i++) {
@@ -248,10 +260,28 @@ int newton_jacobian_at(newton *nw, const double *u)
 {
     if (newton_last_jacobian(nw, u)) return 0;
     /* the solve ended on a stalled line search: evaluate at u */
-    if (nw->fn(nw->user, u, N_VGetArrayPointer(nw->x), nw->jac) != 0) return -1;
+    if (nw->fn(nw->user, u, nw->cache_f, nw->jac) != 0) return -1;
     memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
     nw->cache_valid = 1;
     return 0;
+}
+
+int newton_prime(newton *nw, system_fn fn, void *user, const double *u, double *f)
+{
+    const size_t n = (size_t)nw->n;
+    nw->fn = fn, nw->user = user, nw->cache_valid = nw->primed = 0;
+    int st = fn(user, u, nw->cache_f, nw->jac);
+    if (st != 0) return st;
+    memcpy(nw->cache_u, u, n * sizeof(double));
+    memcpy(f, nw->cache_f, n * sizeof(double));
+    nw->cache_valid = nw->primed = 1;
+    return 0;
+}
+
+void newton_move_jacobian(newton *nw, const double *u)
+{
+    memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));
+    nw->primed = 0; /* the residuals are not those at u */
 }
 
 int newton_tangent(newton *nw, const double *u, int nrhs, const double *b, double *x)

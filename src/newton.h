@@ -41,4 +41,12 @@ int newton_tangent(newton *nw, const double *u, int nrhs, const double *b, doubl
    needed). Returns 0 or -1. */
 int newton_jacobian_at(newton *nw, const double *u);
 
+/* Evaluates fn at u (f and the Jacobian): a newton_solve of the same system
+   from exactly u that follows starts from this evaluation, and
+   newton_tangent at u uses its Jacobian. Returns 0 or fn's status. */
+int newton_prime(newton *nw, system_fn fn, void *user, const double *u, double *f);
+/* Takes the Jacobian of the last evaluation for the one at u (within a Newton
+   step of where it was made: a first-order tangent there). */
+void newton_move_jacobian(newton *nw, const double *u);
+
 #endif /* CANOPY_NEWTON_H */

@@ -217,7 +217,8 @@ int solution_results(canopy_solver *S, canopy_result *res)
     if (!isfinite(res->max_lambda_s)) res->max_lambda_s = res->max_lambda_theta = NAN;
     double f[2];
     bc_end_residuals(S, sol, sol->P, yend, NULL, 0, f, NULL, NULL);
-    res->residual_norm = fmax(fabs(f[0]), fabs(f[1]));
+    res->residual_norm =
+        fmax(fmax(fabs(f[0]), fabs(f[1])), shoot_replay_residual(S, S->held.sh, sol));
     if (down) {
         res->top_height = -yend[Y_ZB];
         res->reaction = -sol->P * f[1]; /* the cord condition at C, bc.c */

@@ -23,6 +23,7 @@
 #include "shooting.h"
 #include "bc.h"
 #include "newton.h"
+#include "results.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -71,7 +72,8 @@ double pressure_scale(const canopy_solver *S, double P)
 /* A sample of an evaluation of the shooting equations (shoot_replay). */
 typedef struct {
     double s, y[NY];
-    int zone;
+    int zone, seg;
+    double sens[NYS - NY]; /* Phi and psi of the segment (meridian.h) */
 } shot_row;
 
 struct shooter {
@@ -85,14 +87,28 @@ struct shooter {
     int evals;   /* evaluations of this solve so far */
     double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
+    /* this evaluation: the segment being integrated, d(rb, phb, F)(s_0) /
+       d(lambda_theta0, p), the max-norms of the scaled residuals of the first
+       and of the last evaluation of the solve */
+    int seg;
+    double d0[2][3], fn_first, fn_last;
+    /* quick_newton: the estimate of ||f(u + du)|| / ||f(u)||^2 from the
+       last step checked by an evaluation at its end, for its number of
+       segments and rtol (quad 0: none), the first steps accepted by it
+       since, and whether the next evaluation is recorded even if first */
+    double quad, quad_rtol;
+    int quad_nseg, since_verify, record_first;
     /* the samples of the last evaluation at the result points (see
        shoot_replay), and what they are of */
     shot_row *rows;
     size_t nrows, cap;
     double *sout, sout_S, zb;
+    double *ends; /* the end state of each segment (NYS values) */
+    int ends_cap;
     int rec_ok, rec_valid;
     solution rec;
     double rec_rtol, rec_atol, rec_tau, rec_yend[NY];
+    double rec_resid; /* the residual predicted for a record moved by quick_newton, else 0 */
 };
 
 shooter *shooter_alloc(void)
@@ -111,8 +127,8 @@ static void shooter_release(shooter *sh)
 
 static void shooter_forget(shooter *sh)
 {
-    free(sh->rows), free(sh->sout);
-    sh->rows = NULL, sh->sout = NULL;
+    free(sh->rows), free(sh->sout), free(sh->ends);
+    sh->rows = NULL, sh->sout = NULL, sh->ends = NULL, sh->ends_cap = 0;
     sh->nrows = sh->cap = 0, sh->rec_valid = 0;
     solution_free(&sh->rec);
 }
@@ -160,8 +176,9 @@ static int record_row(void *user, double s, const double *y, int zone)
         sh->rows = r, sh->cap = cap;
     }
     shot_row *r = &sh->rows[sh->nrows++];
-    r->s = s, r->zone = zone;
+    r->s = s, r->zone = zone, r->seg = sh->seg;
     memcpy(r->y, y, sizeof r->y);
+    memcpy(r->sens, y + NY, sizeof r->sens);
     r->y[Y_ZB] += sh->zb;
     return 0;
 }
@@ -178,6 +195,11 @@ static int recording(shooter *sh, const canopy_solver *S, const solution *sol, i
         free(sh->sout);
         sh->sout = solution_points(S, RESULT_POINTS);
         sh->sout_S = S->model.geo.S;
+    }
+    if (sh->ends_cap < sol->nseg) {
+        double *e = realloc(sh->ends, (size_t)sol->nseg * NYS * sizeof *e);
+        if (!e) return sh->rec_ok = 0;
+        sh->ends = e, sh->ends_cap = sol->nseg;
     }
     return sh->rec_ok = sh->sout != NULL;
 }
@@ -197,6 +219,7 @@ static void recorded(shooter *sh, const canopy_solver *S, const solution *sol, d
     memcpy(sh->rec.u, sh->u, (size_t)sh->N * sizeof *sh->u);
     sh->rec_rtol = S->model.set.rtol, sh->rec_atol = S->model.set.atol;
     sh->rec_tau = S->model.pr.tau;
+    sh->rec_resid = 0.0;
     memcpy(sh->rec_yend, y, sizeof sh->rec_yend);
     sh->rec_yend[Y_ZB] += sh->zb;
     sh->rec_valid = 1;
@@ -241,7 +264,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     if (!(P > 0.0)) return set_error(S->shot_err, CANOPY_EINTEGRATE, "load %g <= 0", P);
     if (jac) memset(jac, 0, (size_t)N * (sh->mu < 0 ? N : 2 * sh->mu + 1) * sizeof *jac);
     double y0[NY], y[NYS], d0[2][3], dP0[3], p;
-    int rec = recording(sh, S, sol, sh->evals++ > 0);
+    int rec = recording(sh, S, sol, sh->evals++ > 0 || sh->record_first);
     size_t io = 0;
     for (int k = 0; k < n; k++) {
         const int c0 = k == 0 ? 0 : solution_block(k), nc = k == 0 ? 2 : 4;
@@ -250,12 +273,14 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
             if (bc_start_state(S, sol->start, P, u, sol->s[0], y0, d0, dP0) != 0)
                 return set_error(S->shot_err, CANOPY_EINTEGRATE, "no start state for u0 = %.6g",
                                  u[0]);
+            memcpy(sh->d0, d0, sizeof d0);
         } else {
             const double *b = u + c0;
             y0[Y_RB] = b[0], y0[Y_ZB] = 0.0, y0[Y_PHB] = b[1], y0[Y_F] = b[2];
             p = b[3];
         }
         size_t jo = io;
+        sh->seg = k;
         while (rec && jo < RESULT_POINTS &&
                (sh->sout[jo] < sol->s[k + 1] || (k == n - 1 && sh->sout[jo] <= sol->s[k + 1])))
             jo++;
@@ -263,6 +288,7 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
                                   rec ? sh->sout + io : NULL, jo - io, rec ? record_row : NULL, sh,
                                   S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
+        if (rec) memcpy(sh->ends + (size_t)k * NYS, y, sizeof y);
         io = jo;
         if (k < n - 1) sh->zb += y[Y_ZB];
         const double *Phi = y + Y_PHI, *psi = y + Y_PSI;
@@ -317,6 +343,11 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         sh->dfdP[r + 1] = J[2 * nc + 1] + dfe[1];
     }
     if (rec) recorded(sh, S, sol, P, y);
+    double fn = 0.0;
+    for (int i = 0; i < N; i++)
+        fn = fmax(fn, fabs(f[i]) / sh->fs[i]);
+    if (sh->evals == 1) sh->fn_first = fn;
+    sh->fn_last = fn;
     if (jac && sh->fix >= 0) {
         /* the held unknown's column, d f / d u_fix, replaced by d f / d P:
            both lie inside the band (see the head of this file) */
@@ -330,6 +361,308 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         }
     }
     return CANOPY_SUCCESS;
+}
+
+/* ---- Newton steps accepted by their estimate -------------------------------- */
+
+/* Near a root one Newton step du from u leaves a residual of about
+   quad ||f(u)||^2 (quadratic convergence; quad = ||f(u + du)|| / ||f(u)||^2
+   measured on the step before, over-estimated where that residual is the
+   integration's noise). Where that estimate is below ftol, the evaluation
+   at u + du would only confirm the root: quick_newton accepts u + du
+   without it and moves the record of the evaluation at u (its samples at
+   the result points, which carry their sensitivities) to u + du to first
+   order, so that results and profiles are those of u + du. In a warm
+   solve (a sweep) the predictor is, as a rule, that close: the first step
+   is then accepted by the quad of the last solve, at most REVERIFY times in
+   a row before a step is checked again. */
+#define REVERIFY 10
+/* The first order is not trusted where a sample would change zone, a local
+   minimum of the margin inside its zone would cross zero (a zone born
+   between samples), or an interface would move by more than this fraction
+   of the distance to its neighbouring samples. */
+#define MOVE_FRACTION 0.1
+/* Evaluations of quick_newton before KINSOL takes over, and the largest
+   predicted ratio quad ||f|| of the next residual to this one at which it
+   takes a full step (else KINSOL's line search does, from this evaluation). */
+#define QUICK_EVALS 3
+#define CONTRACTION 0.5
+
+/* The wrinkle margin counted positive inside the sample's own zone. */
+static double inside(const point_values *pv)
+{
+    return pv->zone == ZONE_TAUT ? pv->margin : -pv->margin;
+}
+
+/* A state of segment seg of the record (NY values, with its sensitivities
+   sens) moved by du, into y1. */
+static void moved_state(const shooter *sh, const double *du, int seg, const double *y,
+                        const double *sens, double *y1)
+{
+    static const int comp[3] = {Y_RB, Y_PHB, Y_F};
+    const double *Phi = sens, *psi = sens + 9, *b = du + solution_block(seg);
+    double e[3], dp = seg == 0 ? du[1] : b[3];
+    for (int j = 0; j < 3; j++)
+        e[j] = seg == 0 ? sh->d0[0][j] * du[0] + sh->d0[1][j] * du[1] : b[j];
+    memcpy(y1, y, NY * sizeof *y);
+    for (int k = 0; k < 3; k++)
+        y1[comp[k]] +=
+            Phi[3 * k] * e[0] + Phi[3 * k + 1] * e[1] + Phi[3 * k + 2] * e[2] + psi[k] * dp;
+}
+
+/* The change of the slope of zbar, lambda_s sin phibar, from y to y1 at s
+   (and both states' pointwise values). */
+static int slope_change(const meridian *m, double s, const double *y, const double *y1, int zone,
+                        point_values *a, point_values *c, double *dz)
+{
+    if (meridian_point(m, s, y, zone, a) != 0 || meridian_point(m, s, y1, zone, c) != 0) return -1;
+    *dz = c->ls * sin(y1[Y_PHB]) - a->ls * sin(y[Y_PHB]);
+    return 0;
+}
+
+/* The change of zbar's slope at node s_k, the end of segment k - 1 (end 1)
+   or the start of segment k (end 0): the trajectory of the record is
+   continuous there only to the residual of the evaluation. */
+static int node_change(const shooter *sh, const canopy_solver *S, const solution *sol,
+                       const double *du, int k, int end, int zone, double *dz)
+{
+    static const double start_sens[NYS - NY] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    const double *b = sh->rec.u + solution_block(k);
+    double y0[NY] = {b[0], 0.0, b[1], b[2]}, y1[NY];
+    const double *y = end ? sh->ends + (size_t)(k - 1) * NYS : y0;
+    point_values a, c;
+    moved_state(sh, du, end ? k - 1 : k, y, end ? y + NY : start_sens, y1);
+    return slope_change(S->model.mer, sol->s[k], y, y1, zone, &a, &c, dz);
+}
+
+/* A point of the quadrature of the change of zbar's slope: a run of
+   points on which it is smooth starts at a point with brk set (a node, where
+   the record's trajectory jumps by the residual, or the far side of an
+   interface, where the material law switches). */
+typedef struct {
+    double s, f;
+    int brk;
+} qpoint;
+
+/* The integral over [lo, hi] of the parabola through q[0..2] (distinct s),
+   in Newton's form f0 + d1 u + c u (u - h1), u = s - s0. */
+static double parabola_integral(const qpoint *q, double lo, double hi)
+{
+    const double h1 = q[1].s - q[0].s, d1 = (q[1].f - q[0].f) / h1;
+    const double c = ((q[2].f - q[1].f) / (q[2].s - q[1].s) - d1) / (q[2].s - q[0].s);
+    double v = 0.0;
+    for (int k = 0; k < 2; k++) {
+        const double u = (k ? hi : lo) - q[0].s;
+        v += (k ? 1.0 : -1.0) * u * (q[0].f + u * (0.5 * d1 + c * (u / 3.0 - 0.5 * h1)));
+    }
+    return v;
+}
+
+static int distinct(const qpoint *q)
+{
+    return q[0].s < q[1].s && q[1].s < q[2].s;
+}
+
+/* The running integral z of the points' f, run by run: on each interval the
+   mean of the parabolas through it and its left and its right neighbour
+   (one of them at the ends of a run, the trapezoid on a run of two), and in
+   *err the sum over the intervals of the difference of the two parabolas
+   (of the parabola and the trapezoid, of the trapezoid and the rectangle):
+   an estimate of the error. */
+static void quadrature(const qpoint *q, size_t n, double *z, double *err)
+{
+    *err = 0.0;
+    z[0] = 0.0;
+    for (size_t a = 0, b; a < n; a = b) {
+        for (b = a + 1; b < n && !q[b].brk; b++)
+            ;
+        for (size_t j = a; j + 1 < b; j++) {
+            const double h = q[j + 1].s - q[j].s, t = 0.5 * (q[j].f + q[j + 1].f) * h;
+            int left = j > a && distinct(q + j - 1), right = j + 2 < b && distinct(q + j);
+            double l = left ? parabola_integral(q + j - 1, q[j].s, q[j + 1].s) : t;
+            double r = right ? parabola_integral(q + j, q[j].s, q[j + 1].s) : t;
+            double v = left && right ? 0.5 * (l + r) : left ? l : r;
+            *err += left && right   ? 0.5 * fabs(l - r)
+                    : left || right ? fabs(v - t)
+                                    : 0.5 * fabs(q[j + 1].f - q[j].f) * h;
+            z[j + 1] = z[j] + v;
+        }
+        if (b < n) z[b] = z[b - 1];
+    }
+}
+
+/* Moves the record by du (from the sensitivities of each sample) into the
+   record of u1 = u + du: zbar by the quadrature of the change of its slope
+   lambda_s sin phibar, an interface along the trajectory to where the moved
+   margin vanishes. Returns 0, or -1 (the record is then invalid) where the
+   first order is not trusted (see MOVE_FRACTION) or the quadrature is not
+   accurate to a tenth of the tolerance of zbar. */
+static int move_record(shooter *sh, const canopy_solver *S, const solution *sol, const double *du,
+                       const double *u1)
+{
+    const meridian *m = S->model.mer;
+    const size_t n = sh->nrows, nq = n + 2 * (size_t)sol->nseg;
+    double *h = malloc((2 * n + nq) * sizeof *h), *h1 = h + n, *z = h1 + n, zmax = 0.0, err;
+    qpoint *q = malloc(nq * sizeof *q);
+    long *at = malloc(n * sizeof *at); /* the point of each row */
+    int ok = h && q && at && n >= 3 && sh->rows[n - 1].s == sol->s[sol->nseg];
+    size_t k = 0;
+    for (size_t i = 0; ok && i < n; i++) {
+        shot_row *r = &sh->rows[i];
+        double y[NY];
+        /* the nodes since the last sample: the end of one segment, the start
+           of the next */
+        for (int g = i > 0 ? r[-1].seg + 1 : r->seg + 1; ok && g <= r->seg; g++)
+            for (int end = 1; ok && end >= 0; end--) {
+                q[k] = (qpoint){sol->s[g], 0.0, !end};
+                ok = node_change(sh, S, sol, du, g, end, r[-1].zone, &q[k++].f) == 0;
+            }
+        point_values a, c;
+        moved_state(sh, du, r->seg, r->y, r->sens, y);
+        if (!ok || slope_change(m, r->s, r->y, y, r->zone, &a, &c, &q[k].f) != 0) {
+            ok = 0;
+            break;
+        }
+        q[k].s = r->s;
+        q[k].brk = i > 0 && r[-1].s == r->s && r[-1].zone != r->zone;
+        at[i] = (long)k++;
+        memcpy(r->y, y, sizeof y);
+        zmax = fmax(zmax, fabs(y[Y_ZB]));
+        h[i] = inside(&a), h1[i] = inside(&c);
+    }
+    if (ok) {
+        quadrature(q, k, z, &err);
+        ok = err <= 0.1 * (S->model.set.rtol * zmax + S->model.set.atol);
+    }
+    for (size_t i = 0; ok && i < n; i++)
+        sh->rows[i].y[Y_ZB] += z[at[i]];
+    free(q), free(at);
+    for (size_t i = 0; ok && i < n; i++) {
+        const shot_row *r = sh->rows;
+        int pair = i + 1 < n && r[i + 1].s == r[i].s && r[i + 1].zone != r[i].zone;
+        if (!pair) {
+            if (h[i] != 0.0 && !(h[i] * h1[i] > 0.0)) ok = 0;
+            /* a local minimum of the margin inside the zone, three samples
+               of one zone apart */
+            if (ok && i > 0 && i + 1 < n && h[i] < h[i - 1] && h[i] <= h[i + 1] &&
+                r[i - 1].zone == r[i].zone && r[i + 1].zone == r[i].zone && r[i - 1].s < r[i].s &&
+                r[i].s < r[i + 1].s) {
+                const double ss[3] = {r[i - 1].s, r[i].s, r[i + 1].s};
+                double gmin, smin;
+                parabola_min(ss, h + i - 1, &gmin, &smin);
+                double g1min;
+                parabola_min(ss, h1 + i - 1, &g1min, &smin);
+                if (!(gmin > 0.0 && g1min > 0.0)) ok = 0;
+            }
+            continue;
+        }
+        /* an interface: the samples on either side of it */
+        size_t lo = i, hi = i + 1;
+        while (lo > 0 && r[lo].s == r[i].s)
+            lo--;
+        while (hi + 1 < n && r[hi].s == r[i].s)
+            hi++;
+        double gap = fmin(r[i].s - r[lo].s, r[hi].s - r[i].s);
+        double margin = r[i].zone == ZONE_TAUT ? h1[i] : -h1[i];
+        double slope = meridian_margin_slope(m, r[i].s, r[i].y, r[i].zone), ds = -margin / slope;
+        const double *b = u1 + solution_block(r[i].seg);
+        double dy[NY];
+        if (!(gap > 0.0) || !(fabs(ds) <= MOVE_FRACTION * gap) ||
+            meridian_slope(m, r[i].seg == 0 ? u1[1] : b[3], r[i].s, r[i].y, r[i].zone, dy) != 0) {
+            ok = 0;
+            break;
+        }
+        for (size_t j = i; j < i + 2; j++) {
+            shot_row *w = &sh->rows[j];
+            w->s += ds;
+            for (int c = 0; c < NY; c++)
+                w->y[c] += dy[c] * ds;
+        }
+        i++;
+    }
+    free(h);
+    if (!ok) return sh->rec_valid = 0, -1;
+    memcpy(sh->rec.u, u1, (size_t)sh->N * sizeof *u1);
+    memcpy(sh->rec_yend, sh->rows[n - 1].y, sizeof sh->rec_yend);
+    return 0;
+}
+
+/* Newton's first iterations in a warm solve (from the root of the last
+   one: a sweep), full steps from the guess in v while the quad of this
+   solve predicts CONTRACTION (KINSOL's line search would take them too;
+   the first step from the predictor is always full), each step u + du
+   accepted without evaluating there when quad ||f(u)||^2 meets ftol: quad
+   measured on this solve's previous step, or at the first iterate taken
+   from the last solve (see REVERIFY). Cold starts keep KINSOL alone: their
+   continuations take many steps along paths that small changes of the
+   roots can alter. Returns 1 if v now holds the root, else 0: v is then
+   where Newton goes on (its evaluation, if any, is the next solve's
+   first). *iters counts the steps taken. */
+static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v, int max_iters,
+                        int *iters)
+{
+    const int N = sh->N;
+    const double ftol = newton_ftol(S), rtol = S->model.set.rtol;
+    *iters = 0;
+    if (sh->fix >= 0 || sol->start != BC_SKIRT || !S->held.warm) return 0;
+    double *du = malloc(3 * (size_t)N * sizeof *du), *u1 = du + N, *v0 = u1 + N;
+    if (!du) return 0;
+    memcpy(v0, v, (size_t)N * sizeof *v);
+    double q = sh->quad_nseg == sol->nseg && sh->quad_rtol == rtol && sh->since_verify < REVERIFY
+                   ? sh->quad
+                   : 0.0,
+           rprev = 0.0;
+    int done = 0;
+    for (int k = 0; k < QUICK_EVALS; k++) {
+        sh->record_first = 1;
+        int st = newton_prime(sh->nw, shooting_system, sh, v, sh->rhs);
+        sh->record_first = 0;
+        const double r = sh->fn_last;
+        if (st != 0 || (k > 0 && !(r < rprev))) {
+            /* no decrease: KINSOL's line search from the guess */
+            memcpy(v, v0, (size_t)N * sizeof *v);
+            *iters = 0, sh->quad = 0.0;
+            break;
+        }
+        if (k > 0) {
+            q = r / (rprev * rprev);
+            sh->quad = q, sh->quad_nseg = sol->nseg, sh->quad_rtol = rtol, sh->since_verify = 0;
+        }
+        /* KINSOL's own tests: the residual at the guess, at an iterate */
+        if (r <= (k == 0 ? 0.01 : 1.0) * ftol) {
+            done = 1;
+            break;
+        }
+        for (int i = 0; i < N; i++)
+            sh->rhs[i] = -sh->rhs[i];
+        if (*iters + 1 >= max_iters || newton_tangent(sh->nw, v, 1, sh->rhs, du) != 0) break;
+        for (int i = 0; i < N; i++)
+            u1[i] = v[i] + du[i];
+        ++*iters;
+        if (q > 0.0 && q * r * r <= ftol && sh->rec_valid && move_record(sh, S, sol, du, u1) == 0) {
+            sh->rec_resid = q * r * r;
+            newton_move_jacobian(sh->nw, u1);
+            memcpy(v, u1, (size_t)N * sizeof *v);
+            if (k == 0) sh->since_verify++;
+            done = 1;
+            break;
+        }
+        if (k + 1 == QUICK_EVALS || (k > 0 && !(q * r <= CONTRACTION))) {
+            --*iters; /* KINSOL takes the step from the evaluation at v */
+            break;
+        }
+        memcpy(v, u1, (size_t)N * sizeof *v);
+        rprev = r;
+    }
+    free(du);
+    return done;
+}
+
+double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol)
+{
+    size_t n;
+    double y[NY];
+    return recorded_rows(S, sh, sol, &n, y) ? sh->rec_resid : 0.0;
 }
 
 int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
@@ -353,8 +686,21 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     if (fix >= 0) v[fix] = P, sh->us[fix] = P;
     sh->fs[N - 2] = sh->fs[N - 1] = 1.0;
     S->shot_err[0] = 0;
-    st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
-                      newton_steptol(S), S->model.set.stall_ftol, max_iters, iters, &fnorm, err);
+    int quick = 0;
+    if (quick_newton(S, sh, sol, v, max_iters, &quick)) {
+        *iters = quick, st = CANOPY_SUCCESS;
+    } else {
+        st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
+                          newton_steptol(S), S->model.set.stall_ftol, max_iters - quick, iters,
+                          &fnorm, err);
+        *iters += quick;
+        /* a solve of one step checked at its end measures quad too */
+        if (st == CANOPY_SUCCESS && fix < 0 && *iters == 1 && sh->evals == 2 &&
+            sh->fn_first > 0.0) {
+            sh->quad = sh->fn_last / (sh->fn_first * sh->fn_first);
+            sh->quad_nseg = n, sh->quad_rtol = S->model.set.rtol, sh->since_verify = 0;
+        }
+    }
     if (st != CANOPY_SUCCESS) {
         if (S->shot_err[0]) {
             size_t len = strlen(err);

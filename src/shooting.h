@@ -37,6 +37,9 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
    more integration of the root. */
 int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, sample_fn fn,
                  void *user, double *yend);
+/* The residual predicted for the record shoot_replay would replay for sol,
+   when a one-step acceptance made it (shooting.c), else 0. */
+double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol);
 /* |d(lambda_theta(E) - 1)/d log u_j| at the last root when it had one
    segment, else 0. */
 double shoot_sensitivity(const shooter *sh);

@@ -580,7 +580,9 @@ int canopy_solve(canopy_solver *S, double P, canopy_result *res)
     if (!S->held.have_solution) {
         st = solve_cold(S, Ps, res);
     } else {
+        S->held.warm = 1;
         st = continuation_reach(S, Ps);
+        S->held.warm = 0;
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         /* a warm start that fails may still succeed cold */
         if (st != CANOPY_SUCCESS && st != CANOPY_ELIMIT && st != CANOPY_ENOMEM) {

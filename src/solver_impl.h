@@ -42,6 +42,7 @@ typedef struct {
     double limit_load; /* NAN unless the last solve ended at a limit load */
     double limit_lt;   /* lambda_theta0 there */
     int newton_iterations;
+    int warm; /* a solve from the root of the last one (shooting.c: quick_newton) */
 } held;
 
 struct canopy_solver {

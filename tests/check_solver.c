@@ -349,6 +349,81 @@ START_TEST(a_sweep_should_agree_with_cold_solves)
 }
 END_TEST
 
+/* Relative difference, against the larger magnitude (at least floor). */
+static double rdiff(double a, double b, double floor)
+{
+    return fabs(a - b) / fmax(fmax(fabs(a), fabs(b)), floor);
+}
+
+/* Where the predictor is close, a sweep accepts a Newton step without
+   evaluating at its end and moves the samples of the evaluation before it
+   to first order by their sensitivities (shooting.c, quick_newton). Its
+   results and its profile of 501 points (the samples themselves) must be
+   those of independent cold solves to the integration's error. At rtol
+   1e-10 the step from the predictor (about 1e-7 at these spacings) is far
+   larger than that error, so a quantity the move left out would show. */
+static void check_sweep_against_cold(const char *base[][2], double P0, double P1, int n,
+                                     int min_single)
+{
+    canopy_scene *sc = scene_of(base);
+    set(sc, "solver.rtol", "1e-10");
+    set(sc, "solver.atol", "1e-12");
+    canopy_solver *s = solver_of(sc);
+    int single = 0;
+    double worst = 0.0, worst_profile = 0.0;
+    for (int k = 0; k < n; k++) {
+        const double P = P0 + (P1 - P0) * k / (n - 1);
+        canopy_result w, c;
+        solve(s, P, &w);
+        if (k > 0 && w.shots == 1) single++; /* one evaluation, no check at its end */
+        canopy_solver *cs = solver_of(sc);
+        solve(cs, P, &c);
+        const double S = c.meridian_length;
+        const double d[] = {
+            rdiff(w.pressure, c.pressure, 0.0),   rdiff(w.lambda_theta0, c.lambda_theta0, 0.0),
+            rdiff(w.max_Ns, c.max_Ns, 0.0),       rdiff(w.max_Ntheta, c.max_Ntheta, 0.0),
+            rdiff(w.top_height, c.top_height, S), rdiff(w.max_rbar, c.max_rbar, 0.0),
+            fabs(w.reaction - c.reaction) / P};
+        for (size_t i = 0; i < sizeof d / sizeof *d; i++)
+            worst = fmax(worst, d[i]);
+        ck_assert_int_eq(w.nzones, c.nzones);
+        for (int z = 0; z < c.nzones; z++)
+            for (int e = 0; e < 2; e++)
+                worst = fmax(worst, fabs(w.zones[z][e] - c.zones[z][e]) / S);
+        canopy_profile *pw = canopy_solver_profile(s, 501), *pc = canopy_solver_profile(cs, 501);
+        ck_assert_ptr_nonnull(pw);
+        ck_assert_ptr_nonnull(pc);
+        ck_assert_uint_eq(pw->count, pc->count);
+        for (size_t i = 0; i < pc->count; i++) {
+            const double e[] = {
+                fabs(pw->zbar[i] - pc->zbar[i]) / S, fabs(pw->rbar[i] - pc->rbar[i]) / S,
+                fabs(pw->phibar[i] - pc->phibar[i]), rdiff(pw->Ns[i], pc->Ns[i], c.max_Ns)};
+            for (size_t j = 0; j < sizeof e / sizeof *e; j++)
+                worst_profile = fmax(worst_profile, e[j]);
+        }
+        canopy_profile_free(pw);
+        canopy_profile_free(pc);
+        canopy_solver_free(cs);
+    }
+    ck_assert_msg(single >= min_single, "only %d of %d loads took a single evaluation", single,
+                  n - 1);
+    ck_assert_msg(worst < 1e-8, "results differ from cold solves by %.3g", worst);
+    ck_assert_msg(worst_profile < 1e-8, "profiles differ from cold ones by %.3g", worst_profile);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+
+START_TEST(a_dense_sweep_should_agree_with_cold_solves_in_every_result)
+{
+    /* one segment, two wrinkle zones (parabolic) and a taut canopy
+       (elliptic); a small load, where multiple shooting moves every
+       segment's samples */
+    check_sweep_against_cold(PARABOLIC, 0.4, 0.5, 21, 10);
+    check_sweep_against_cold(ELLIPTIC, 0.4, 0.5, 21, 3);
+    check_sweep_against_cold(PARABOLIC, 0.01, 0.0105, 6, 0);
+}
+END_TEST
+
 /* Figure 3: for a trial pressure p~ with lambda_theta(E) = 1, (30) gives
    exactly R(p~) = P - pi p~ (r0^2 lambda_theta0(p~)^2 - rE^2); R is nearly
    linear in p~, as (33) explains, and vanishes at the solved pressure. */
@@ -428,6 +503,7 @@ static Suite *solver_suite(void)
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
+    tcase_add_test(num, a_dense_sweep_should_agree_with_cold_solves_in_every_result);
     suite_add_tcase(s, num);
     TCase *ph = tcase_create("wrinkling");
     tcase_set_timeout(ph, 120);
