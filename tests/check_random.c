@@ -13,6 +13,8 @@
  *     and L times k, P times k: the same lambda_theta0, p k, zones times k),
  *     to a relative 1e-9 for several k. A scene that fails must fail alike
  *     when scaled (a scale-free solver fails scale-free);
+ *   - short warm sweeps from random scenes (Newton steps accepted by their
+ *     estimate, the samples moved to first order) with the same check;
  *   - canopy_verify itself: small on sound solutions, large on the paper's
  *     first-order march, and its pressure agrees with the solver's.
  */
@@ -150,6 +152,50 @@ START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
             RANDOM_COUNT, failed, failures);
     ck_assert_msg(failed <= RANDOM_MAX_FAILED, "%d of %d random scenes failed (at most %d):%s",
                   failed, RANDOM_COUNT, RANDOM_MAX_FAILED, failures);
+}
+END_TEST
+
+/* The sweep scenes: each solved cold at its load.P, then warm at
+   SWEEP_LOADS loads SWEEP_STEP apart (relative) above it, where Newton's
+   steps are mostly accepted by their estimate and the samples moved to
+   first order (shooting.c, quick_newton): every warm root must pass the
+   a-posteriori check, which re-integrates the ODE from those samples. */
+#define SWEEP_FIRST 3001
+#define SWEEP_COUNT 12
+#define SWEEP_LOADS 6
+#define SWEEP_STEP 2e-3
+
+START_TEST(warm_roots_of_random_sweeps_should_pass_the_a_posteriori_check)
+{
+    int warm = 0, single = 0;
+    for (int i = 0; i < SWEEP_COUNT; i++) {
+        unsigned long long seed = SWEEP_FIRST + (unsigned long long)i;
+        canopy_scene *sc = canopy_scene_alloc();
+        char desc[DESC_LEN];
+        ck_assert_int_ge(random_scene(seed, sc, desc, sizeof desc, data_dir()), 0);
+        canopy_solver *s = canopy_solver_alloc(sc);
+        ck_assert_ptr_nonnull(s);
+        canopy_result r;
+        const double P0 = canopy_scene_load_P(sc);
+        for (int k = 0; k <= SWEEP_LOADS; k++) {
+            double P = P0 * (1.0 + SWEEP_STEP * k);
+            if (canopy_solve(s, P, &r) != CANOPY_SUCCESS) break; /* the cold suite's business */
+            if (k == 0) continue;
+            warm++;
+            single += r.shots == 1;
+            canopy_verify_info info;
+            int st = canopy_verify_detail(s, CANOPY_VERIFY_POINTS, &info);
+            ck_assert_msg(
+                st == CANOPY_SUCCESS && info.defect <= canopy_verify_bound(s),
+                "seed %llu at %.10g P: defect %.3g > %.3g (ode %.3g, ends %.3g; %s)\n    %s", seed,
+                P / P0, info.defect, canopy_verify_bound(s), info.ode_defect, info.end_defect,
+                info.message, desc);
+        }
+        canopy_solver_free(s);
+        canopy_scene_free(sc);
+    }
+    fprintf(stderr, "random sweeps: %d warm roots, %d of one evaluation\n", warm, single);
+    ck_assert_int_gt(single, 0);
 }
 END_TEST
 
@@ -431,6 +477,7 @@ static Suite *random_suite(void)
 
     TCase *cold = tcase_create("cold solves");
     tcase_add_test(cold, random_scenes_should_converge_cold_with_a_defect_below_100_rtol);
+    tcase_add_test(cold, warm_roots_of_random_sweeps_should_pass_the_a_posteriori_check);
     tcase_set_timeout(cold, 900); /* 40 cold solves, five times slower under ASan */
     suite_add_tcase(s, cold);
 
