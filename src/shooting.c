@@ -689,6 +689,8 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     int quick = 0;
     if (quick_newton(S, sh, sol, v, max_iters, &quick)) {
         *iters = quick, st = CANOPY_SUCCESS;
+    } else if (S->held.warm == 2) {
+        st = set_error(err, CANOPY_ENOCONV, "no quadratic convergence from the guess");
     } else {
         st = newton_solve(sh->nw, shooting_system, sh, v, sh->us, sh->fs, newton_ftol(S),
                           newton_steptol(S), S->model.set.stall_ftol, max_iters - quick, iters,

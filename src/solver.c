@@ -648,46 +648,69 @@ int canopy_sweep(canopy_solver *S, const double *loads, size_t n, canopy_result 
 
 /* ---- continuation in a scene parameter --------------------------------------------- */
 
-/* The root held by F, carried over to the solver T of the same scene with
-   one key changed: converted from F's units to T's (solver scaling), the
-   nodes stretched to T's meridian length, at T's scaled load P; Newton
-   there makes it T's held root. Returns CANOPY_SUCCESS or a failure (then
-   T holds nothing). */
-static int transplant(canopy_solver *T, const canopy_solver *F, double P)
+/* The root held by F in the units of the solver T of the same scene with
+   one key changed (solver scaling), the nodes stretched to T's meridian
+   length, at T's scaled load P, into g. Returns 0, or -1 if F holds no root
+   that carries over. */
+static int carried_over(const canopy_solver *T, const canopy_solver *F, double P, solution *g)
 {
     if (!F->held.have_solution || F->model.apex != T->model.apex || F->held.sol.start == BC_RING)
-        return CANOPY_EINVAL;
-    solution g = {0};
-    if (solution_copy(&g, &F->held.sol) != 0)
-        return set_error(T->errmsg, CANOPY_ENOMEM, "out of memory");
+        return -1;
+    if (solution_copy(g, &F->held.sol) != 0) return -1;
     /* lengths in units of L, stiffnesses in units of E (see the head of the file) */
     const double kl = F->units.len / T->units.len, kE = F->units.stiff / T->units.stiff,
                  ks = T->model.geo.S / F->model.geo.S;
-    g.P = P;
-    g.u[1] *= kE / kl; /* p0; u[0] (lambda_theta0 or lambda_a) has no unit */
-    for (int k = 1; k < g.nseg; k++) {
-        double *b = g.u + solution_block(k);
+    g->P = P;
+    g->u[1] *= kE / kl; /* p0; u[0] (lambda_theta0 or lambda_a) has no unit */
+    for (int k = 1; k < g->nseg; k++) {
+        double *b = g->u + solution_block(k);
         b[0] *= kl, b[2] *= kE * kl, b[3] *= kE / kl; /* rbar, F, p0 */
     }
-    for (int k = 0; k <= g.nseg; k++)
-        g.s[k] *= ks;
-    if (g.start == BC_SKIRT) g.s[0] = 0.0, g.s[g.nseg] = T->model.geo.S;
-    drop_solution(T);
-    int st = continuation_hold(T, &g);
-    solution_free(&g);
+    for (int k = 0; k <= g->nseg; k++)
+        g->s[k] *= ks;
+    if (g->start == BC_SKIRT) g->s[0] = 0.0, g->s[g->nseg] = T->model.geo.S;
+    return 0;
+}
+
+/* The root of F carried over to T (carried_over) and made T's held root by
+   Newton: first from the secant through the root of E (may be NULL; t is
+   (v_T - v_F) / (v_F - v_E) for the parameter values v) where both have one
+   layout, by full Newton steps alone (quick_newton: a secant guess outside
+   Newton's quadratic range costs at most a few evaluations), then from F's
+   root itself. Returns CANOPY_SUCCESS or a failure (then T holds nothing). */
+static int transplant(canopy_solver *T, const canopy_solver *F, const canopy_solver *E, double t,
+                      double P)
+{
+    solution g = {0}, e = {0}, h = {0};
+    if (carried_over(T, F, P, &g) != 0) return CANOPY_EINVAL;
+    int st = CANOPY_ENOCONV;
+    if (E && isfinite(t) && carried_over(T, E, P, &e) == 0 && e.nseg == g.nseg &&
+        e.start == g.start && solution_copy(&h, &g) == 0) {
+        for (int i = 0; i < solution_unknowns(h.nseg); i++)
+            h.u[i] += t * (g.u[i] - e.u[i]);
+        drop_solution(T);
+        T->held.warm = 2;
+        st = continuation_hold(T, &h);
+        T->held.warm = 0;
+    }
+    if (st != CANOPY_SUCCESS && st != CANOPY_ENOMEM) {
+        drop_solution(T);
+        st = continuation_hold(T, &g);
+    }
+    solution_free(&g), solution_free(&e), solution_free(&h);
     if (st != CANOPY_SUCCESS) drop_solution(T);
     return st;
 }
 
-/* canopy_solve of T at P, first from the root of F (may be NULL), with the
-   work of that start counted in the result. */
-static int solve_from(canopy_solver *T, const canopy_solver *F, double P, canopy_result *res)
+/* T solved at P from the root of F (and E, see transplant), else cold. */
+static int solve_from(canopy_solver *T, const canopy_solver *F, const canopy_solver *E, double t,
+                      double P, canopy_result *res)
 {
     if (F && T->model.set.method != METHOD_MARCH) {
         double t0 = cpu_seconds_now();
         meridian_reset_stats(T->model.mer);
         T->held.newton_iterations = 0;
-        int st = transplant(T, F, in_units(P, T->units.stiff * T->units.len));
+        int st = transplant(T, F, E, t, in_units(P, T->units.stiff * T->units.len));
         long nrhs, nsteps, nshots;
         meridian_stats(T->model.mer, &nrhs, &nsteps, &nshots);
         int iters = T->held.newton_iterations;
@@ -709,7 +732,9 @@ int canopy_sweep_param(canopy_scene *scene, const char *key, const double *value
 {
     canopy_scene *sc = canopy_scene_clone(scene);
     if (!sc) return set_error(scene->errmsg, CANOPY_ENOMEM, "out of memory");
-    canopy_solver *from = NULL; /* the last solver that converged */
+    /* the last two solvers that converged, and their values */
+    canopy_solver *from = NULL, *before = NULL;
+    double v_from = NAN, v_before = NAN;
     int first = CANOPY_SUCCESS;
     for (size_t i = 0; i < n; i++) {
         canopy_result r;
@@ -722,7 +747,7 @@ int canopy_sweep_param(canopy_scene *scene, const char *key, const double *value
         if (st == CANOPY_SUCCESS) st = canopy_scene_validate(sc);
         if (st == CANOPY_SUCCESS && !(T = canopy_solver_alloc(sc))) st = CANOPY_EINVAL;
         if (T) {
-            st = solve_from(T, from, sc->P, &r);
+            st = solve_from(T, from, before, (values[i] - v_from) / (v_from - v_before), sc->P, &r);
             msg = T->errmsg;
         }
         if (st != CANOPY_SUCCESS) {
@@ -738,14 +763,16 @@ int canopy_sweep_param(canopy_scene *scene, const char *key, const double *value
         int stop =
             progress && progress(i, n, values[i], st, &r, st == CANOPY_SUCCESS ? "" : msg, user);
         if (st == CANOPY_SUCCESS) {
-            canopy_solver_free(from);
-            from = T;
+            canopy_solver_free(before);
+            before = from, v_before = v_from;
+            from = T, v_from = values[i];
         } else {
             canopy_solver_free(T);
         }
         if (stop) break;
     }
     canopy_solver_free(from);
+    canopy_solver_free(before);
     canopy_scene_free(sc);
     return first;
 }

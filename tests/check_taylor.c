@@ -195,6 +195,45 @@ START_TEST(parameter_sweep_should_match_cold_solves_at_each_value)
 }
 END_TEST
 
+/* From the third value on, the guess is the secant through the last two
+   roots, taken by full Newton steps whose last is accepted by its estimate
+   (solver.c, transplant): the results must still be those of cold solves. */
+START_TEST(parameter_sweep_by_secant_should_match_cold_solves)
+{
+    static const char *parabolic[][2] = {PAPER_PARABOLIC, {NULL, NULL}};
+    canopy_scene *sc = scene_of(parabolic);
+    set(sc, "load.P", "0.4");
+    enum { N = 9 };
+    double nu[N];
+    canopy_result r[N];
+    int status[N], by_secant = 0;
+    for (int i = 0; i < N; i++)
+        nu[i] = 0.3 + 0.025 * i;
+    ck_assert_int_eq(canopy_sweep_param(sc, "material.nu", nu, N, r, status, NULL, NULL),
+                     CANOPY_SUCCESS);
+    for (int i = 0; i < N; i++) {
+        char v[32];
+        snprintf(v, sizeof v, "%.17g", nu[i]);
+        canopy_scene *c = canopy_scene_clone(sc);
+        set(c, "material.nu", v);
+        canopy_result cold = solve_once(c, 0.4);
+        ck_assert_int_eq(status[i], CANOPY_SUCCESS);
+        by_secant += i >= 2 && r[i].shots <= 3; /* a cold start takes more than 10 */
+        ck_assert_close(r[i].pressure, cold.pressure, 1e-7, 0.0);
+        ck_assert_close(r[i].lambda_theta0, cold.lambda_theta0, 1e-7, 0.0);
+        ck_assert_close(r[i].max_Ns, cold.max_Ns, 1e-7, 0.0);
+        ck_assert_close(r[i].top_height, cold.top_height, 1e-7, 0.0);
+        ck_assert_int_eq(r[i].nzones, cold.nzones);
+        for (int z = 0; z < cold.nzones; z++)
+            for (int e = 0; e < 2; e++)
+                ck_assert_close(r[i].zones[z][e], cold.zones[z][e], 0.0, 1e-7);
+        canopy_scene_free(c);
+    }
+    ck_assert_int_gt(by_secant, 0);
+    canopy_scene_free(sc);
+}
+END_TEST
+
 START_TEST(parameter_sweep_should_reject_a_key_that_takes_no_number)
 {
     canopy_scene *sc = scene_of(flat_scene);
@@ -284,6 +323,7 @@ static Suite *taylor_suite(void)
     tcase_add_test(tc, flat_canopy_should_approach_taylor_limit_tenfold_per_decade);
     tcase_add_test(tc, ring_down_should_agree_with_the_default_route_on_the_flat_family);
     tcase_add_test(tc, parameter_sweep_should_match_cold_solves_at_each_value);
+    tcase_add_test(tc, parameter_sweep_by_secant_should_match_cold_solves);
     tcase_add_test(tc, parameter_sweep_should_reject_a_key_that_takes_no_number);
     tcase_add_test(tc, max_rbar_should_be_the_profile_maximum);
     tcase_add_test(tc, no_zone_should_be_shorter_than_1e_9_of_the_meridian);
