@@ -702,7 +702,8 @@ static int transplant(canopy_solver *T, const canopy_solver *F, const canopy_sol
     return st;
 }
 
-/* T solved at P from the root of F (and E, see transplant), else cold. */
+/* canopy_solve of T at P, first from the root of F (may be NULL; and of E,
+   see transplant), with the work of that start counted in the result. */
 static int solve_from(canopy_solver *T, const canopy_solver *F, const canopy_solver *E, double t,
                       double P, canopy_result *res)
 {
