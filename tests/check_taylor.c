@@ -162,6 +162,18 @@ static int log_progress(size_t i, size_t n, double value, int status, const cano
     return 0;
 }
 
+/* A cold solve at load P of sc with key set to value. */
+static canopy_result cold_at_value(const canopy_scene *sc, const char *key, double value, double P)
+{
+    char v[32];
+    snprintf(v, sizeof v, "%.17g", value);
+    canopy_scene *c = canopy_scene_clone(sc);
+    set(c, key, v);
+    canopy_result r = solve_once(c, P);
+    canopy_scene_free(c);
+    return r;
+}
+
 START_TEST(parameter_sweep_should_match_cold_solves_at_each_value)
 {
     canopy_scene *sc = scene_of(flat_scene);
@@ -176,17 +188,12 @@ START_TEST(parameter_sweep_should_match_cold_solves_at_each_value)
     ck_assert_uint_eq(log.calls, N);
     ck_assert_double_eq(log.last, L[N - 1]);
     for (int i = 0; i < N; i++) {
-        char v[32];
-        snprintf(v, sizeof v, "%.17g", L[i]);
-        canopy_scene *c = canopy_scene_clone(sc);
-        set(c, "cords.length", v);
-        canopy_result cold = solve_once(c, 1.0);
+        canopy_result cold = cold_at_value(sc, "cords.length", L[i], 1.0);
         ck_assert_int_eq(status[i], CANOPY_SUCCESS);
         ck_assert_double_eq(r[i].load, 1.0);
         ck_assert_close(r[i].pressure, cold.pressure, 1e-7, 0.0);
         ck_assert_close(r[i].lambda_theta0, cold.lambda_theta0, 1e-7, 0.0);
         ck_assert_close(r[i].max_rbar, cold.max_rbar, 1e-7, 0.0);
-        canopy_scene_free(c);
     }
     /* the inflated radius grows with the cord length */
     for (int i = 0; i + 1 < N; i++)
@@ -212,11 +219,7 @@ START_TEST(parameter_sweep_by_secant_should_match_cold_solves)
     ck_assert_int_eq(canopy_sweep_param(sc, "material.nu", nu, N, r, status, NULL, NULL),
                      CANOPY_SUCCESS);
     for (int i = 0; i < N; i++) {
-        char v[32];
-        snprintf(v, sizeof v, "%.17g", nu[i]);
-        canopy_scene *c = canopy_scene_clone(sc);
-        set(c, "material.nu", v);
-        canopy_result cold = solve_once(c, 0.4);
+        canopy_result cold = cold_at_value(sc, "material.nu", nu[i], 0.4);
         ck_assert_int_eq(status[i], CANOPY_SUCCESS);
         by_secant += i >= 2 && r[i].shots <= 3; /* a cold start takes more than 10 */
         ck_assert_close(r[i].pressure, cold.pressure, 1e-7, 0.0);
@@ -227,7 +230,6 @@ START_TEST(parameter_sweep_by_secant_should_match_cold_solves)
         for (int z = 0; z < cold.nzones; z++)
             for (int e = 0; e < 2; e++)
                 ck_assert_close(r[i].zones[z][e], cold.zones[z][e], 0.0, 1e-7);
-        canopy_scene_free(c);
     }
     ck_assert_int_gt(by_secant, 0);
     canopy_scene_free(sc);
