@@ -105,7 +105,10 @@ int canopy_scene_set_shape(canopy_scene *scene, canopy_shape_fn fn, double t0, d
                            void *user);
 
 /* The shape f(chi) of the pressure p(s) = p0 f(s/S), chi in [0, 1], eq. (44);
-   f >= 0, not identically 0. */
+   f >= 0, not identically 0. The integrator stops at the knots of a pressure
+   table, where its PCHIP is only C^1, but knows nothing of the kinks of a
+   user's f: a smooth f keeps results to the tolerance, a table of rows is
+   the way to give a piecewise one. */
 typedef double (*canopy_pressure_fn)(double chi, void *user);
 
 /* Replaces [pressure] with a user distribution. */

@@ -23,9 +23,14 @@
  *
  * At a corner of a polyline meridian r(s) has a kink: the state and its
  * first derivative are continuous (the right-hand side uses r, not dr/ds)
- * but the second derivative jumps, so no step may straddle one. CVODE stops
- * at each corner (its stop time) and restarts there, as at an interface;
- * a corner is not a zone event.
+ * but the second derivative jumps, so no step may straddle one. At a knot of
+ * a pressure table (PCHIP, only C^1) the third derivative jumps. Steps of
+ * the high-order Adams method across either lose accuracy that the local
+ * error control does not catch: on elliptic_hole_nonuniform (5 interior
+ * knots) max N_s was off by up to 370 rtol, p by 16 rtol, at rtol 1e-8, when
+ * the integrator went straight through the knots. CVODE stops at each corner and
+ * knot (its stop time) and restarts there, as at an interface; a stop is not
+ * a zone event. A restart costs about ten steps.
  */
 #include "meridian.h"
 #include "sundials_compat.h"
@@ -56,6 +61,8 @@ struct meridian {
     double p0;
     int zone;
     double apex_N, apex_lambda; /* limits at r = 0 */
+    size_t nstops;              /* corners and pressure knots strictly inside (0, S), */
+    double *stops;              /* increasing (see the head of the file) */
     int hidden;                 /* hidden_zone found a zone inside the last step */
     int fail;                   /* how the last segment broke down (enum meridian_failure) */
     double fail_s, fail_y[NY];  /* where, and the state there */
@@ -226,6 +233,38 @@ static int integrator_init(meridian *m, struct integrator *it, int n)
     return 0;
 }
 
+/* Stops closer than this (relative to S) to the current point, to the end of
+   the segment or to each other are not stopped at: the kink is within
+   round-off of a restart anyway, and a stop time that close makes CVODE
+   fail. */
+#define STOP_GAP 1e-12
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The corners of the meridian and the knots of a pressure table, in s. */
+static int stops_init(meridian *m)
+{
+    const geometry *g = m->geo;
+    const pressure *pr = m->pr;
+    size_t nk = pr->dist == PRES_TABLE ? pr->n : 0, n = 0;
+    if (g->ncorners + nk == 0) return 0;
+    if (!(m->stops = malloc((g->ncorners + nk) * sizeof *m->stops))) return -1;
+    for (size_t k = 0; k < g->ncorners; k++)
+        m->stops[n++] = g->corner_s[k];
+    for (size_t k = 0; k < nk; k++)
+        if (pr->x[k] > STOP_GAP && pr->x[k] < 1.0 - STOP_GAP) m->stops[n++] = pr->x[k] * g->S;
+    qsort(m->stops, n, sizeof *m->stops, by_value);
+    m->nstops = 0;
+    for (size_t k = 0; k < n; k++)
+        if (m->nstops == 0 || m->stops[k] - m->stops[m->nstops - 1] > STOP_GAP * g->S)
+            m->stops[m->nstops++] = m->stops[k];
+    return 0;
+}
+
 static void integrator_free(struct integrator *it)
 {
     if (it->cvode) CVodeFree(&it->cvode);
@@ -243,6 +282,11 @@ meridian *meridian_alloc(const geometry *g, const material *mat, const pressure 
         return NULL;
     }
     m->geo = g, m->mat = mat, m->pr = pr, m->set = set;
+    if (stops_init(m) != 0) {
+        set_error(err, CANOPY_ENOMEM, "out of memory");
+        meridian_free(m);
+        return NULL;
+    }
     if (compat_context_create(&m->ctx) != 0) goto fail;
     if (integrator_init(m, &m->full, NYS) != 0 || integrator_init(m, &m->plain, NY) != 0) goto fail;
     m->cur = &m->full;
@@ -259,6 +303,7 @@ void meridian_free(meridian *m)
     integrator_free(&m->full);
     integrator_free(&m->plain);
     if (m->ctx) SUNContext_Free(&m->ctx);
+    free(m->stops);
     free(m);
 }
 
@@ -343,19 +388,13 @@ static int hidden_zone(meridian *m, double *s, double *y)
     return 0;
 }
 
-/* Corners closer than this (relative to S) to the current point or to the
-   end of the segment are not stopped at: the kink is within round-off of a
-   restart anyway, and a stop time that close makes CVODE fail. */
-#define CORNER_GAP 1e-12
-
 /* Where CVODE stops next going from s towards sb (direction dir): the first
-   corner of the undeformed meridian strictly in between, else sb. */
+   stop strictly in between, else sb. */
 static double next_stop(const meridian *m, double s, double sb, double dir)
 {
-    const geometry *g = m->geo;
-    double gap = CORNER_GAP * g->S;
-    for (size_t k = 0; k < g->ncorners; k++) {
-        double c = g->corner_s[dir > 0.0 ? k : g->ncorners - 1 - k];
+    double gap = STOP_GAP * m->geo->S;
+    for (size_t k = 0; k < m->nstops; k++) {
+        double c = m->stops[dir > 0.0 ? k : m->nstops - 1 - k];
         if (dir * (c - s) > gap && dir * (sb - c) > gap) return c;
     }
     return sb;
@@ -398,7 +437,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     int nevents = 0, stop = 0;
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
-    double tstop = next_stop(m, sa, sb, dir);   /* sb or the next corner */
+    double tstop = next_stop(m, sa, sb, dir);   /* sb or the next stop */
     if (!fn) nout = 0;
     if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
         return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
@@ -465,12 +504,11 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         }
         if (flag != CV_ROOT_RETURN && dir * (s - sb) >= 0.0) break;
         if (flag == CV_TSTOP_RETURN && tstop != sb) {
-            /* at a corner: restart past it, with the next stop */
+            /* at a corner or a knot: restart past it, with the next stop */
             accumulate(m);
             tstop = next_stop(m, s, sb, dir);
             if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
-                return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at the corner s = %g",
-                                 s);
+                return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at the stop s = %g", s);
         }
     }
     accumulate(m);

@@ -4,7 +4,8 @@
  * of SciPy's PchipInterpolator (the weighted harmonic mean at interior
  * knots, zero at a turn, the three-point end rule with its two limiters),
  * interpolation of the knots, the Hermite form between them, monotonicity,
- * and the table files read through a scene.
+ * the table files read through a scene, and solutions under a table that
+ * keep to the tolerance.
  */
 #include "canopy_impl.h"
 #include "check_util.h"
@@ -230,6 +231,40 @@ START_TEST(bad_pressure_tables_should_be_rejected_with_a_message)
 }
 END_TEST
 
+/* PCHIP is only C^1 at its knots, and the integrator stops at each one as
+   at a corner (meridian.c). The elliptic canopy under the illustrative table
+   (examples/scenes/elliptic_hole_nonuniform.ini), at the default rtol 1e-8
+   against rtol 1e-12: without the stops max N_s was off by 122 rtol at the
+   first load and p by 16 rtol at the second; each result must now be within
+   10 rtol (tolerance proportionality). */
+START_TEST(solutions_under_a_pressure_table_should_keep_to_the_tolerance)
+{
+    const char *src = getenv("CANOPY_SOURCE_DIR");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/examples/data/pressure_illustrative.dat", src ? src : "..");
+    const char *kv[][2] = {
+        PAPER_ELLIPTIC, {"pressure.distribution", "table"}, {"pressure.table", path}, {NULL, NULL}};
+    const double loads[] = {0.8179487179487179, 0.9615384615384616}, tol = 10 * 1e-8;
+    for (size_t i = 0; i < sizeof loads / sizeof *loads; i++) {
+        canopy_scene *sc = scene_of(kv);
+        canopy_result r = solve_once(sc, loads[i]);
+        set(sc, "solver.rtol", "1e-12");
+        set(sc, "solver.atol", "1e-14");
+        canopy_result ref = solve_once(sc, loads[i]);
+        ck_assert_close(r.pressure, ref.pressure, tol, 0.0);
+        ck_assert_close(r.lambda_theta0, ref.lambda_theta0, tol, 0.0);
+        ck_assert_close(r.max_Ns, ref.max_Ns, tol, 0.0);
+        ck_assert_close(r.max_Ntheta, ref.max_Ntheta, tol, 0.0);
+        ck_assert_close(r.top_height, ref.top_height, tol, 0.0);
+        ck_assert_int_eq(r.nzones, ref.nzones);
+        for (int z = 0; z < r.nzones; z++)
+            for (int e = 0; e < 2; e++)
+                ck_assert_close(r.zones[z][e], ref.zones[z][e], 0.0, tol * r.meridian_length);
+        canopy_scene_free(sc);
+    }
+}
+END_TEST
+
 static Suite *pressure_suite(void)
 {
     Suite *s = suite_create("pressure");
@@ -244,6 +279,8 @@ static Suite *pressure_suite(void)
     tcase_add_test(t, illustrative_table_should_load_and_stay_between_its_neighbouring_values);
     tcase_add_test(t, uniform_pressure_should_have_shape_one);
     tcase_add_test(t, bad_pressure_tables_should_be_rejected_with_a_message);
+    tcase_add_test(t, solutions_under_a_pressure_table_should_keep_to_the_tolerance);
+    tcase_set_timeout(t, 60);
     suite_add_tcase(s, t);
     return s;
 }
