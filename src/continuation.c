@@ -50,6 +50,16 @@
 #define BRACKET_STEP_MAX 0.02
 #define BRACKET_LT_MIN 0.2
 #define BRACKET_RESIDUAL 1e-2
+/* The bracket's shots run at this rtol (or the solver's, if looser): they
+   need the ring residual to about BRACKET_RESIDUAL, not to the solution's
+   tolerance. The integration error of the residual grows with its
+   sensitivity, measured as the slope across the bracket: up to about that
+   slope times rtol (parabolic_hole: 1.3e-3 at P = 1, slope 3.4e3; 0.87 at
+   P = 0.05, slope 2.7e6). Where slope * BRACKET_RTOL exceeds
+   BRACKET_RESIDUAL the bracket's ends are evaluated again at the solver's
+   tolerances and the bracket goes on there. At P >= 0.4 the loose shots
+   take 40 % fewer steps (a cold solve 30 % fewer). */
+#define BRACKET_RTOL 1e-6
 /* Width (relative) below which a sign change next to a broken trajectory
    counts as a jump of the ring residual. */
 #define RESOLVE_WIDTH 1e-4
@@ -314,13 +324,22 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0, i
     return yE[Y_RB] > r ? 1.0 : -1.0;
 }
 
-static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope);
+/* bracket's request to start again at the solver's tolerances */
+#define BRACKET_AGAIN 1
+
+static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0, double *slope);
 
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     long steps = S->model.set.max_steps;
     if (S->model.set.max_steps > BRACKET_MAX_STEPS) S->model.set.max_steps = BRACKET_MAX_STEPS;
-    int st = bracket(S, P, p0, lt0, slope);
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    int loose = rtol < BRACKET_RTOL && meridian_set_tolerances(S->model.mer, BRACKET_RTOL,
+                                                               atol * BRACKET_RTOL / rtol) == 0;
+    int st = bracket(S, P, p0, loose, lt0, slope);
+    if (st == BRACKET_AGAIN) st = bracket(S, P, p0, 0, lt0, slope);
+    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
+        st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     S->model.set.max_steps = steps;
     return st;
 }
@@ -381,7 +400,23 @@ static double linear(const sample *a)
     return a->broken ? a->f : log1p(a->f);
 }
 
-static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
+/* The bracket [lo, hi] (f(lo) < 0 < f(hi) after flip, slope sl across it)
+   at the solver's tolerances (see BRACKET_RTOL): an end whose residual may
+   be off by its sign is evaluated again. 0 if it still brackets the root. */
+static int tighten(canopy_solver *S, double P, double p0, int flip, double sl, sample *lo,
+                   sample *hi)
+{
+    if (meridian_set_tolerances(S->model.mer, S->model.set.rtol, S->model.set.atol) != 0) return -1;
+    for (int k = 0; k < 2; k++) {
+        sample *a = k == 0 ? lo : hi;
+        if (fabs(a->f) > 2.0 * fabs(sl) * BRACKET_RTOL) continue;
+        a->f = ring_residual(S, P, p0, a->x, &a->broken);
+        a->f = flip ? -linear(a) : linear(a);
+    }
+    return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
+}
+
+static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0, double *slope)
 {
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
        there points to, by steps growing to BRACKET_STEP_MAX, until a sign
@@ -462,7 +497,11 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
         m.f = ring_residual(S, P, p0, mid, &m.broken);
         double fm = flip ? -linear(&m) : linear(&m);
         bx = m.broken;
-        if (!bx && fabs(fm) < BRACKET_RESIDUAL) break;
+        /* the loose tolerance is trusted while the slope across the bracket
+           is below BRACKET_RESIDUAL / BRACKET_RTOL (see there) */
+        const double sl = !blo && !bhi ? (fhi - flo) / (hi - lo) * mid : INFINITY;
+        const int untrusted = loose && !(fabs(sl) * BRACKET_RTOL <= BRACKET_RESIDUAL);
+        if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted) break;
         /* a cold start that single shooting cannot resolve (cold_at): the
            slope across a bracket between genuine trajectories is already
            too steep */
@@ -478,6 +517,18 @@ static int bracket(canopy_solver *S, double P, double p0, double *lt0, double *s
         else
             na = m;
         if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
+        if (untrusted && !blo && !bhi) {
+            /* on at the solver's tolerances, from this bracket or anew */
+            sample a = {lo, flo, 0}, e = {hi, fhi, 0};
+            loose = 0;
+            if (tighten(S, P, p0, flip, (fhi - flo) / (hi - lo) * hi, &a, &e) != 0)
+                return BRACKET_AGAIN;
+            flo = a.f, fhi = e.f, blo = a.broken, bhi = e.broken;
+            na = a, nb = e, nd = (sample){0};
+            if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
+            nc = na;
+            bisected = 1;
+        }
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
