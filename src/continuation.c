@@ -239,8 +239,10 @@ static int adapt(canopy_solver *S, int may_merge, int split)
     double worst, total = shoot_growth(S, sol, &worst);
     int want = shoot_segments_for(S, total, h->budget);
     if (split && S->model.set.nodes == 0) {
-        /* a step failed on this layout: at least twice the segments */
+        /* a step failed on this layout: at least twice the segments, up to
+           MAX_SEGMENTS (each failed step doubles them) */
         if (want < 2 * sol->nseg) want = sol->nseg == 1 ? 4 : 2 * sol->nseg;
+        if (want > MAX_SEGMENTS) want = MAX_SEGMENTS;
     } else if (S->model.set.nodes > 0) {
         if (sol->nseg == S->model.set.nodes) return CANOPY_SUCCESS;
     } else if (sol->nseg == 1) {

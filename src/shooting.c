@@ -32,7 +32,6 @@
 #define BAND 5
 /* Points at which a solution is sampled to place nodes. */
 #define PLACE_POINTS 2001
-#define MAX_SEGMENTS 4000
 
 /* Residual tolerance of the shooting equations: a tenth of the integration
    tolerance, below which the residuals are integration noise; below about

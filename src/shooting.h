@@ -53,7 +53,10 @@ double shoot_pressure_gain(const canopy_solver *S, const solution *sol);
 double shoot_growth(const canopy_solver *S, const solution *sol, double *worst);
 /* The growth rate (E / (F r0))^(1/2) of the linearised equations at F. */
 double shoot_kappa(const canopy_solver *S, double F);
-/* The number of segments the settings ask for at total growth g. */
+/* The most segments of a layout. */
+#define MAX_SEGMENTS 4000
+/* The number of segments the settings ask for at total growth g (at most
+   MAX_SEGMENTS). */
 int shoot_segments_for(const canopy_solver *S, double g, double budget);
 /* A new layout of nseg segments (nseg <= 0: automatic from the growth, with
    the given budget per segment) for the solution src, sampled at its nodes;
