@@ -23,8 +23,10 @@
    spline interval is split into TABLE_SPLIT panels. */
 #define NPANELS 64
 #define TABLE_SPLIT 2
-/* Nodes of the Hermite interpolant of t(s). */
-#define T_NODES 4096
+/* Nodes of the Hermite interpolant of t(s): quintic where the curve gives
+   its second derivative, else cubic on four times as many. */
+#define T_NODES 1024
+#define T_NODES_CUBIC 4096
 /* A polyline knot is a corner when the direction turns by more than this
    (radians): a smaller kink is below any integration tolerance, and rows
    that are collinear to round-off are not corners. */
@@ -137,6 +139,17 @@ static double speed(const geometry *g, double t)
     return sqrt(zt * zt + rt * rt); /* a regular curve: |x'| neither overflows nor vanishes */
 }
 
+/* dt/ds = 1/|x'| at t, and d2t/ds2 = -(x'.x'')/|x'|^4 (NAN where the curve
+   leaves x'' unset). */
+static double t_slopes(const geometry *g, double t, double *d2)
+{
+    double x[2], dx[2], ddx[2];
+    shape_at(g, t, x, dx, ddx);
+    double v2 = dx[0] * dx[0] + dx[1] * dx[1];
+    *d2 = -(dx[0] * ddx[0] + dx[1] * ddx[1]) / (v2 * v2);
+    return 1.0 / sqrt(v2);
+}
+
 static double gauss(const geometry *g, double a, double b)
 {
     double m = 0.5 * (a + b), h = 0.5 * (b - a), sum = 0.0;
@@ -208,38 +221,65 @@ static double gauss5(const geometry *g, double a, double b)
     return sum * h;
 }
 
-/* Tabulates t(s) and dt/ds = 1/|x'(t)| at uniform s: marching node to node,
-   each t found by Newton on the local arclength integral, from the guess of
-   the cubic Hermite interpolant of the two previous nodes extrapolated one
-   interval (error O(h^4)). Newton converges quadratically, and the speed
-   varies little over an interval: once a correction is below NEWTON_DONE of
-   the interval, the next one would be below round-off, so that correction is
-   the last (one, as a rule). */
+/* Tabulates t(s), dt/ds = 1/|x'(t)| and d2t/ds2 at uniform s: marching node
+   to node, each t found by Newton on the local arclength integral, from the
+   guess of the cubic Hermite interpolant of the two previous nodes
+   extrapolated one interval (error O(h^4)). Newton converges quadratically,
+   and the speed varies little over an interval: once a correction is below
+   NEWTON_DONE of the interval, the next one would be below round-off, so that
+   correction is the last (one, as a rule). The quintic Hermite interpolant
+   (error O(h^6)) needs a quarter of the cubic's nodes for the same accuracy:
+   a quarter of the set-up. A curve without x'' (a user's that leaves it
+   unset) gets the cubic. */
 #define NEWTON_DONE 1e-6
-static int build_t_of_s(geometry *g)
+static int t_table(geometry *g, size_t ns, int quintic)
 {
-    g->ns = T_NODES;
-    double *ts = g->ts = malloc(g->ns * sizeof(double));
-    double *dts = g->dts = malloc(g->ns * sizeof(double));
-    if (!ts || !dts) return CANOPY_ENOMEM;
-    double h = g->hs = g->S / (double)(g->ns - 1);
+    g->ns = ns;
+    double *ts = g->ts = malloc(ns * sizeof(double));
+    double *dts = g->dts = malloc(ns * sizeof(double));
+    double *d2 = g->d2ts = quintic ? malloc(ns * sizeof(double)) : NULL;
+    if (!ts || !dts || (quintic && !d2)) return CANOPY_ENOMEM;
+    double h = g->hs = g->S / (double)(ns - 1), dd;
     g->inv_hs = 1.0 / h;
     ts[0] = g->t0;
-    dts[0] = 1.0 / speed(g, g->t0);
-    for (size_t i = 1; i + 1 < g->ns; i++) {
-        double ta = ts[i - 1], t = ta + h * dts[i - 1];
-        if (i >= 2) t = 5.0 * ts[i - 2] - 4.0 * ta + 2.0 * h * (dts[i - 2] + 2.0 * dts[i - 1]);
-        for (int it = 0; it < 30; it++) {
-            double dt = (gauss5(g, ta, t) - h) / speed(g, t);
-            t -= dt;
-            if (fabs(dt) <= NEWTON_DONE * (t - ta)) break;
+    dts[0] = t_slopes(g, g->t0, &dd);
+    if (d2) d2[0] = dd;
+    for (size_t i = 1; i < ns; i++) {
+        double ta = ts[i - 1], t = g->t1;
+        if (i + 1 < ns) {
+            t = ta + h * dts[i - 1];
+            if (i >= 2) t = 5.0 * ts[i - 2] - 4.0 * ta + 2.0 * h * (dts[i - 2] + 2.0 * dts[i - 1]);
+            for (int it = 0; it < 30; it++) {
+                double dt = (gauss5(g, ta, t) - h) / speed(g, t);
+                t -= dt;
+                if (fabs(dt) <= NEWTON_DONE * (t - ta)) break;
+            }
         }
         ts[i] = t;
-        dts[i] = 1.0 / speed(g, t);
+        dts[i] = t_slopes(g, t, &dd);
+        if (!d2) continue;
+        if (!isfinite(dd)) return 1;
+        d2[i] = dd;
     }
-    ts[g->ns - 1] = g->t1;
-    dts[g->ns - 1] = 1.0 / speed(g, g->t1);
+    /* x'' must be the curve's: against the fourth-order central differences
+       of dt/ds (below 1e-6 of the scale on the paper's and the random shapes) */
+    double scale = 0.0;
+    for (size_t i = 2; d2 && i + 2 < ns; i++)
+        scale = fmax(scale, fmax(fabs(d2[i]), dts[i] / g->S));
+    for (size_t i = 2; d2 && i + 2 < ns; i++) {
+        double fd = (8.0 * (dts[i + 1] - dts[i - 1]) - (dts[i + 2] - dts[i - 2])) / (12.0 * h);
+        if (!(fabs(d2[i] - fd) <= 1e-3 * scale)) return 1;
+    }
     return CANOPY_SUCCESS;
+}
+
+static int build_t_of_s(geometry *g)
+{
+    int st = t_table(g, T_NODES, 1);
+    if (st != 1) return st;
+    free(g->ts), free(g->dts), free(g->d2ts);
+    g->ts = g->dts = g->d2ts = NULL;
+    return t_table(g, T_NODES_CUBIC, 0);
 }
 
 double geometry_t_at(const geometry *g, double s)
@@ -250,10 +290,16 @@ double geometry_t_at(const geometry *g, double s)
     if (x >= (double)(g->ns - 1)) return g->t1;
     size_t i = (size_t)x;
     if (i >= g->ns - 1) i = g->ns - 2;
-    /* the cubic Hermite interpolant in powers of u, evaluated by Horner */
+    /* the Hermite interpolant in powers of u, evaluated by Horner */
     double u = x - (double)i, t0 = g->ts[i], dt = g->ts[i + 1] - t0;
     double a = g->hs * g->dts[i], b = g->hs * g->dts[i + 1];
-    return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
+    if (!g->d2ts) return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
+    /* quintic: the value, slope and half the second derivative at u = 0,
+       and what is left of each at u = 1 */
+    double c = 0.5 * g->hs * g->hs * g->d2ts[i], e = 0.5 * g->hs * g->hs * g->d2ts[i + 1];
+    double v = dt - a - c, w = b - a - 2.0 * c, q = e - c;
+    double A = 10.0 * v - 4.0 * w + q, B = -15.0 * v + 7.0 * w - 2.0 * q, C = 6.0 * v - 3.0 * w + q;
+    return t0 + u * (a + u * (c + u * (A + u * (B + u * C))));
 }
 
 static int is_knot_shape(int type)
@@ -387,7 +433,7 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
 void geometry_free(geometry *g)
 {
     free(g->kz), free(g->kr), free(g->km), free(g->ks), free(g->corner_s);
-    free(g->ts), free(g->dts);
-    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = NULL;
+    free(g->ts), free(g->dts), free(g->d2ts);
+    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = g->d2ts = NULL;
     g->ncorners = 0;
 }

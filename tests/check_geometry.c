@@ -64,24 +64,64 @@ START_TEST(parabola_arclength_should_match_the_closed_form_to_round_off)
 }
 END_TEST
 
+/* The table of t(s) of g against the closed form: at the nodes the march of
+   Newton solves keeps round-off; in between the error is the interpolant's,
+   below between_max. */
+static void check_t_table(geometry *g, double between_max)
+{
+    double h = g->S / (double)(g->ns - 1), node = 0.0, between = 0.0;
+    for (size_t i = 0; i < g->ns; i++)
+        node = fmax(node, fabs(g->ts[i] - (double)parabola_z((long double)h * i)));
+    for (int k = 0; k <= 20000; k++) {
+        double s = g->S * k / 20000.0;
+        between = fmax(between, fabs(geometry_t_at(g, s) - (double)parabola_z(s)));
+    }
+    ck_assert_msg(node <= 1e-14, "node error %.3g", node);
+    ck_assert_msg(between <= between_max, "interpolation error %.3g", between);
+    ck_assert(geometry_t_at(g, 0.0) == g->t0);
+    ck_assert(geometry_t_at(g, g->S) == g->t1);
+}
+
+/* The quintic Hermite interpolant is O(h^6): about 1e-14 with its 1024
+   nodes (the cubic on 4096 was 5e-13). */
 START_TEST(parabola_t_table_should_invert_the_closed_form_far_below_any_rtol)
 {
     geometry g;
     geometry_of(PARABOLA, &g);
-    /* at the nodes the march of Newton solves keeps round-off; in between the
-       cubic Hermite interpolant is O(h^4), about 5e-13 with its 4096 nodes */
-    double h = g.S / (double)(g.ns - 1), node = 0.0, between = 0.0;
-    for (size_t i = 0; i < g.ns; i++)
-        node = fmax(node, fabs(g.ts[i] - (double)parabola_z((long double)h * i)));
-    for (int k = 0; k <= 20000; k++) {
-        double s = g.S * k / 20000.0;
-        between = fmax(between, fabs(geometry_t_at(&g, s) - (double)parabola_z(s)));
-    }
-    ck_assert_msg(node <= 1e-14, "node error %.3g", node);
-    ck_assert_msg(between <= 1e-12, "interpolation error %.3g", between);
-    ck_assert(geometry_t_at(&g, 0.0) == g.t0);
-    ck_assert(geometry_t_at(&g, g.S) == g.t1);
+    ck_assert_ptr_nonnull(g.d2ts);
+    check_t_table(&g, 1e-13);
     geometry_free(&g);
+}
+END_TEST
+
+/* The parabola of PARABOLA as a user curve whose x'' is unset (NAN) or
+   wrong (zero): the table falls back to the cubic interpolant on 4096
+   nodes, O(h^4). */
+static int user_parabola(double t, double x[2], double dx[2], double ddx[2], void *user)
+{
+    x[0] = t, x[1] = (A * t + B) * t + 2.0;
+    dx[0] = 1.0, dx[1] = 2.0 * A * t + B;
+    if (user) ddx[0] = ddx[1] = 0.0;
+    return 0;
+}
+
+START_TEST(t_table_without_the_curve_s_second_derivative_should_fall_back_to_the_cubic)
+{
+    for (int wrong = 0; wrong < 2; wrong++) {
+        canopy_scene *sc = canopy_scene_alloc();
+        set(sc, "cords.length", "4");
+        ck_assert_int_eq(canopy_scene_set_shape(sc, user_parabola, 0.0, Z, wrong ? sc : NULL),
+                         CANOPY_SUCCESS);
+        ck_assert_msg(canopy_scene_validate(sc) == CANOPY_SUCCESS, "%s", canopy_scene_errmsg(sc));
+        geometry g;
+        char err[ERRMSG_LEN];
+        ck_assert_msg(geometry_init(&g, sc, err) == CANOPY_SUCCESS, "%s", err);
+        ck_assert_ptr_null(g.d2ts);
+        ck_assert_uint_eq(g.ns, 4096);
+        check_t_table(&g, 1e-12);
+        geometry_free(&g);
+        canopy_scene_free(sc);
+    }
 }
 END_TEST
 
@@ -91,7 +131,7 @@ START_TEST(circle_should_have_arclength_radius_times_angle)
     geometry_of(CIRCLE, &g);
     ck_assert_close(g.S, 2.0 * (g.t1 - g.t0), 1e-15, 0);
     /* t(s) is linear, which the interpolant reproduces: what is left is the
-       round-off drift of the node-to-node march (4e-14 over its 4096 nodes) */
+       round-off drift of the node-to-node march */
     for (int k = 0; k <= 1000; k++) {
         double s = g.S * k / 1000.0;
         ck_assert_close(geometry_t_at(&g, s), g.t0 + 0.5 * s, 0, 1e-13);
@@ -107,6 +147,7 @@ static Suite *geometry_suite(void)
     TCase *tc = tcase_create("arclength");
     tcase_add_test(tc, parabola_arclength_should_match_the_closed_form_to_round_off);
     tcase_add_test(tc, parabola_t_table_should_invert_the_closed_form_far_below_any_rtol);
+    tcase_add_test(tc, t_table_without_the_curve_s_second_derivative_should_fall_back_to_the_cubic);
     tcase_add_test(tc, circle_should_have_arclength_radius_times_angle);
     suite_add_tcase(s, tc);
     return s;
