@@ -270,6 +270,19 @@ static int t_table(geometry *g, size_t ns, int quintic)
         double fd = (8.0 * (dts[i + 1] - dts[i - 1]) - (dts[i + 2] - dts[i - 2])) / (12.0 * h);
         if (!(fabs(d2[i] - fd) <= 1e-3 * scale)) return 1;
     }
+    /* the quintic of each interval in powers of u = s / h - i: the value,
+       slope and half the second derivative at u = 0, then what is left of
+       each at u = 1 fixes the u^3, u^4, u^5 terms */
+    double *c = g->tpoly = d2 ? malloc(6 * (ns - 1) * sizeof(double)) : NULL;
+    if (d2 && !c) return CANOPY_ENOMEM;
+    for (size_t i = 0; d2 && i + 1 < ns; i++, c += 6) {
+        double a = h * dts[i], b = h * dts[i + 1], c0 = 0.5 * h * h * d2[i];
+        double v = ts[i + 1] - ts[i] - a - c0, w = b - a - 2.0 * c0,
+               q = 0.5 * h * h * d2[i + 1] - c0;
+        c[0] = ts[i], c[1] = a, c[2] = c0;
+        c[3] = 10.0 * v - 4.0 * w + q, c[4] = -15.0 * v + 7.0 * w - 2.0 * q;
+        c[5] = 6.0 * v - 3.0 * w + q;
+    }
     return CANOPY_SUCCESS;
 }
 
@@ -277,8 +290,8 @@ static int build_t_of_s(geometry *g)
 {
     int st = t_table(g, T_NODES, 1);
     if (st != 1) return st;
-    free(g->ts), free(g->dts), free(g->d2ts);
-    g->ts = g->dts = g->d2ts = NULL;
+    free(g->ts), free(g->dts), free(g->d2ts), free(g->tpoly);
+    g->ts = g->dts = g->d2ts = g->tpoly = NULL;
     return t_table(g, T_NODES_CUBIC, 0);
 }
 
@@ -291,15 +304,14 @@ double geometry_t_at(const geometry *g, double s)
     size_t i = (size_t)x;
     if (i >= g->ns - 1) i = g->ns - 2;
     /* the Hermite interpolant in powers of u, evaluated by Horner */
-    double u = x - (double)i, t0 = g->ts[i], dt = g->ts[i + 1] - t0;
+    double u = x - (double)i;
+    if (g->tpoly) {
+        const double *c = g->tpoly + 6 * i;
+        return c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+    }
+    double t0 = g->ts[i], dt = g->ts[i + 1] - t0;
     double a = g->hs * g->dts[i], b = g->hs * g->dts[i + 1];
-    if (!g->d2ts) return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
-    /* quintic: the value, slope and half the second derivative at u = 0,
-       and what is left of each at u = 1 */
-    double c = 0.5 * g->hs * g->hs * g->d2ts[i], e = 0.5 * g->hs * g->hs * g->d2ts[i + 1];
-    double v = dt - a - c, w = b - a - 2.0 * c, q = e - c;
-    double A = 10.0 * v - 4.0 * w + q, B = -15.0 * v + 7.0 * w - 2.0 * q, C = 6.0 * v - 3.0 * w + q;
-    return t0 + u * (a + u * (c + u * (A + u * (B + u * C))));
+    return t0 + u * (a + u * ((3.0 * dt - 2.0 * a - b) + u * (a + b - 2.0 * dt)));
 }
 
 static int is_knot_shape(int type)
@@ -433,7 +445,7 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
 void geometry_free(geometry *g)
 {
     free(g->kz), free(g->kr), free(g->km), free(g->ks), free(g->corner_s);
-    free(g->ts), free(g->dts), free(g->d2ts);
-    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = g->d2ts = NULL;
+    free(g->ts), free(g->dts), free(g->d2ts), free(g->tpoly);
+    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = g->d2ts = g->tpoly = NULL;
     g->ncorners = 0;
 }

@@ -29,10 +29,11 @@ typedef struct {
     double S; /* total undeformed arclength */
     /* t(s) as a piecewise quintic (d2ts set) or cubic (d2ts NULL) Hermite
        interpolant on ns uniform s-nodes hs apart: the values ts, the slopes
-       dts = dt/ds and the second derivatives d2ts */
+       dts = dt/ds and the second derivatives d2ts; the quintic's six
+       coefficients of each interval in tpoly */
     size_t ns;
     double hs, inv_hs;
-    double *ts, *dts, *d2ts;
+    double *ts, *dts, *d2ts, *tpoly;
     double rE; /* r at the top E (0 for an apex) */
 } geometry;
 
