@@ -825,14 +825,25 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
     int iters;
     newton *nw = newton_alloc(1, -1, -1, S->errmsg);
     int st = nw ? continuation_bracket(S, r.P, r.p, &u, NULL) : CANOPY_ESUNDIALS;
-    if (st == CANOPY_SUCCESS)
-        st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
-                          newton_steptol(S), S->model.set.stall_ftol, S->model.set.max_iterations,
-                          &iters, &fnorm, S->errmsg);
+    /* Newton stalls where the residual's integration error (its sensitivity
+       times rtol) exceeds stall_ftol: from there again at tolerances
+       REFINE_RTOL times tighter, at most REFINE_TIMES times */
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    for (int k = 0; st == CANOPY_SUCCESS || (st == CANOPY_ENOCONV && k <= REFINE_TIMES); k++) {
+        if (k > 0)
+            st =
+                set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
+        if (st == CANOPY_SUCCESS)
+            st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
+                              newton_steptol(S), S->model.set.stall_ftol,
+                              S->model.set.max_iterations, &iters, &fnorm, S->errmsg);
+        if (st != CANOPY_ENOCONV) break;
+    }
     newton_free(nw);
     /* the trajectory Newton converged on (with sensitivities in the error
        control) */
     if (st == CANOPY_SUCCESS) st = shot_end(S, r.P, u, r.p, yE, 1);
+    if (S->model.set.rtol != rtol) set_tolerances(S, rtol, atol);
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg[0] ? S->errmsg : S->shot_err);

@@ -425,12 +425,19 @@ START_TEST(a_dense_sweep_should_agree_with_cold_solves_in_every_result)
 END_TEST
 
 /* Figure 3: for a trial pressure p~ with lambda_theta(E) = 1, (30) gives
-   exactly R(p~) = P - pi p~ (r0^2 lambda_theta0(p~)^2 - rE^2); R is nearly
-   linear in p~, as (33) explains, and vanishes at the solved pressure. */
+   exactly R(p~) = P - pi p~ (r0^2 lambda_theta0(p~)^2 - rE^2) on the
+   elliptic canopy (r0 and rE of ELLIPTIC). */
+static double eq30_reaction(double P, double pt, double lt0)
+{
+    double r0 = 3.3 * sqrt(0.75), rE = 3.3 * sqrt(1.0 - 1.99 * 1.99 / 4.0);
+    return P - M_PI * pt * (r0 * r0 * lt0 * lt0 - rE * rE);
+}
+
+/* R is nearly linear in p~, as (33) explains, and vanishes at the solved
+   pressure. */
 START_TEST(reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure)
 {
     const double P = 0.1;
-    double r0 = 3.3 * sqrt(0.75), rE = 3.3 * sqrt(1.0 - 1.99 * 1.99 / 4.0);
     canopy_scene *sc = scene_of(ELLIPTIC);
     canopy_solver *s = solver_of(sc);
     canopy_result r;
@@ -439,13 +446,40 @@ START_TEST(reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure)
     for (int k = 0; k < 3; k++) {
         ck_assert_msg(canopy_reaction(s, P, pt[k], &lt[k], &R[k]) == CANOPY_SUCCESS, "%s",
                       canopy_solver_errmsg(s));
-        double exact = P - M_PI * pt[k] * (r0 * r0 * lt[k] * lt[k] - rE * rE);
-        ck_assert_close(R[k], exact, 0, 1e-6 * P);
+        ck_assert_close(R[k], eq30_reaction(P, pt[k], lt[k]), 0, 1e-6 * P);
     }
     ck_assert_close(R[1] / P, 0.0, 0, 1e-6);
     ck_assert_close(lt[1], r.lambda_theta0, 1e-7, 0);
     double slope1 = (R[1] - R[0]) / (pt[1] - pt[0]), slope2 = (R[2] - R[1]) / (pt[2] - pt[1]);
     ck_assert_close(slope1, slope2, 0.05, 0);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
+/* Where the ring residual is sensitive to the integration (trial pressures
+   about 1.6 times the solved one at P = 0.1, slope 1.5e5), Newton stalled
+   on its noise above stall_ftol at some of them (those of Figure 3's scan
+   among them) until a stalled solve was repeated at tighter tolerances:
+   every point must converge and obey eq. (30). */
+START_TEST(reaction_should_converge_where_the_ring_residual_is_sensitive)
+{
+    const double P = 0.1;
+    canopy_scene *sc = scene_of(ELLIPTIC);
+    canopy_solver *s = solver_of(sc);
+    canopy_result r;
+    solve(s, P, &r);
+    /* the sixth of plots/paper.sh's 7 points from 0.8 to 1.8 (fig03), two
+       more that stalled, then a scan */
+    double f[14] = {0.8 + 5.0 / 6.0, 1.64205, 1.64727};
+    for (int k = 3; k < 14; k++)
+        f[k] = 1.62 + 0.005 * (k - 3);
+    for (int k = 0; k < 14; k++) {
+        double lt, R, pt = f[k] * r.pressure;
+        ck_assert_msg(canopy_reaction(s, P, pt, &lt, &R) == CANOPY_SUCCESS, "p~ = %.6g: %s", pt,
+                      canopy_solver_errmsg(s));
+        ck_assert_close(R, eq30_reaction(P, pt, lt), 0, 1e-6 * P);
+    }
     canopy_solver_free(s);
     canopy_scene_free(sc);
 }
@@ -494,6 +528,7 @@ static Suite *solver_suite(void)
     tcase_add_test(id, boundary_conditions_should_hold_at_the_skirt_and_the_ring);
     tcase_add_test(id, small_loads_should_approach_the_rigid_pressure_limit);
     tcase_add_test(id, reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure);
+    tcase_add_test(id, reaction_should_converge_where_the_ring_residual_is_sensitive);
     suite_add_tcase(s, id);
     TCase *num = tcase_create("numerics");
     tcase_set_timeout(num, 120);
