@@ -229,16 +229,21 @@ static double gauss5(const geometry *g, double a, double b)
    NEWTON_DONE of the interval, the next one would be below round-off, so that
    correction is the last (one, as a rule). The quintic Hermite interpolant
    (error O(h^6)) needs a quarter of the cubic's nodes for the same accuracy:
-   a quarter of the set-up. A curve without x'' (a user's that leaves it
-   unset) gets the cubic. */
+   a quarter of the set-up; it keeps only its coefficients (tpoly). A curve
+   without a consistent x'' (a user's that leaves it unset) gets the cubic:
+   returns 1 then. */
 #define NEWTON_DONE 1e-6
 static int t_table(geometry *g, size_t ns, int quintic)
 {
     g->ns = ns;
     double *ts = g->ts = malloc(ns * sizeof(double));
     double *dts = g->dts = malloc(ns * sizeof(double));
-    double *d2 = g->d2ts = quintic ? malloc(ns * sizeof(double)) : NULL;
-    if (!ts || !dts || (quintic && !d2)) return CANOPY_ENOMEM;
+    double *d2 = quintic ? malloc(ns * sizeof(double)) : NULL;
+    int st = CANOPY_SUCCESS;
+    if (!ts || !dts || (quintic && !d2)) {
+        st = CANOPY_ENOMEM;
+        goto done;
+    }
     double h = g->hs = g->S / (double)(ns - 1), dd;
     g->inv_hs = 1.0 / h;
     ts[0] = g->t0;
@@ -258,7 +263,10 @@ static int t_table(geometry *g, size_t ns, int quintic)
         ts[i] = t;
         dts[i] = t_slopes(g, t, &dd);
         if (!d2) continue;
-        if (!isfinite(dd)) return 1;
+        if (!isfinite(dd)) {
+            st = 1;
+            goto done;
+        }
         d2[i] = dd;
     }
     /* x'' must be the curve's: against the fourth-order central differences
@@ -268,13 +276,19 @@ static int t_table(geometry *g, size_t ns, int quintic)
         scale = fmax(scale, fmax(fabs(d2[i]), dts[i] / g->S));
     for (size_t i = 2; d2 && i + 2 < ns; i++) {
         double fd = (8.0 * (dts[i + 1] - dts[i - 1]) - (dts[i + 2] - dts[i - 2])) / (12.0 * h);
-        if (!(fabs(d2[i] - fd) <= 1e-3 * scale)) return 1;
+        if (!(fabs(d2[i] - fd) <= 1e-3 * scale)) {
+            st = 1;
+            goto done;
+        }
     }
     /* the quintic of each interval in powers of u = s / h - i: the value,
        slope and half the second derivative at u = 0, then what is left of
        each at u = 1 fixes the u^3, u^4, u^5 terms */
     double *c = g->tpoly = d2 ? malloc(6 * (ns - 1) * sizeof(double)) : NULL;
-    if (d2 && !c) return CANOPY_ENOMEM;
+    if (d2 && !c) {
+        st = CANOPY_ENOMEM;
+        goto done;
+    }
     for (size_t i = 0; d2 && i + 1 < ns; i++, c += 6) {
         double a = h * dts[i], b = h * dts[i + 1], c0 = 0.5 * h * h * d2[i];
         double v = ts[i + 1] - ts[i] - a - c0, w = b - a - 2.0 * c0,
@@ -283,15 +297,17 @@ static int t_table(geometry *g, size_t ns, int quintic)
         c[3] = 10.0 * v - 4.0 * w + q, c[4] = -15.0 * v + 7.0 * w - 2.0 * q;
         c[5] = 6.0 * v - 3.0 * w + q;
     }
-    return CANOPY_SUCCESS;
+done:
+    free(d2);
+    return st;
 }
 
 static int build_t_of_s(geometry *g)
 {
     int st = t_table(g, T_NODES, 1);
     if (st != 1) return st;
-    free(g->ts), free(g->dts), free(g->d2ts), free(g->tpoly);
-    g->ts = g->dts = g->d2ts = g->tpoly = NULL;
+    free(g->ts), free(g->dts), free(g->tpoly);
+    g->ts = g->dts = g->tpoly = NULL;
     return t_table(g, T_NODES_CUBIC, 0);
 }
 
@@ -445,7 +461,7 @@ int geometry_init(geometry *g, const canopy_scene *sc, char *err)
 void geometry_free(geometry *g)
 {
     free(g->kz), free(g->kr), free(g->km), free(g->ks), free(g->corner_s);
-    free(g->ts), free(g->dts), free(g->d2ts), free(g->tpoly);
-    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = g->d2ts = g->tpoly = NULL;
+    free(g->ts), free(g->dts), free(g->tpoly);
+    g->kz = g->kr = g->km = g->ks = g->corner_s = g->ts = g->dts = g->tpoly = NULL;
     g->ncorners = 0;
 }

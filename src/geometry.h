@@ -27,13 +27,12 @@ typedef struct {
     size_t ncorners;
     double *corner_s;
     double S; /* total undeformed arclength */
-    /* t(s) as a piecewise quintic (d2ts set) or cubic (d2ts NULL) Hermite
-       interpolant on ns uniform s-nodes hs apart: the values ts, the slopes
-       dts = dt/ds and the second derivatives d2ts; the quintic's six
-       coefficients of each interval in tpoly */
+    /* t(s) as a piecewise quintic (tpoly set: its six coefficients of each
+       interval) or cubic (tpoly NULL) Hermite interpolant on ns uniform
+       s-nodes hs apart, with the values ts and the slopes dts = dt/ds */
     size_t ns;
     double hs, inv_hs;
-    double *ts, *dts, *d2ts, *tpoly;
+    double *ts, *dts, *tpoly;
     double rE; /* r at the top E (0 for an apex) */
 } geometry;
 

@@ -829,15 +829,12 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
        times rtol) exceeds stall_ftol: from there again at tolerances
        REFINE_RTOL times tighter, at most REFINE_TIMES times */
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
-    for (int k = 0; st == CANOPY_SUCCESS || (st == CANOPY_ENOCONV && k <= REFINE_TIMES); k++) {
-        if (k > 0)
-            st =
-                set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
-        if (st == CANOPY_SUCCESS)
-            st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
-                              newton_steptol(S), S->model.set.stall_ftol,
-                              S->model.set.max_iterations, &iters, &fnorm, S->errmsg);
-        if (st != CANOPY_ENOCONV) break;
+    for (int k = 0; st == CANOPY_SUCCESS; k++) {
+        st = newton_solve(nw, system_reaction, &r, &u, &scale, NULL, newton_ftol(S),
+                          newton_steptol(S), S->model.set.stall_ftol, S->model.set.max_iterations,
+                          &iters, &fnorm, S->errmsg);
+        if (st != CANOPY_ENOCONV || k == REFINE_TIMES) break;
+        st = set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
     }
     newton_free(nw);
     /* the trajectory Newton converged on (with sensitivities in the error

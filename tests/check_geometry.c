@@ -88,7 +88,7 @@ START_TEST(parabola_t_table_should_invert_the_closed_form_far_below_any_rtol)
 {
     geometry g;
     geometry_of(PARABOLA, &g);
-    ck_assert_ptr_nonnull(g.d2ts);
+    ck_assert_ptr_nonnull(g.tpoly);
     check_t_table(&g, 1e-13);
     geometry_free(&g);
 }
@@ -116,7 +116,7 @@ START_TEST(t_table_without_the_curve_s_second_derivative_should_fall_back_to_the
         geometry g;
         char err[ERRMSG_LEN];
         ck_assert_msg(geometry_init(&g, sc, err) == CANOPY_SUCCESS, "%s", err);
-        ck_assert_ptr_null(g.d2ts);
+        ck_assert_ptr_null(g.tpoly);
         ck_assert_uint_eq(g.ns, 4096);
         check_t_table(&g, 1e-12);
         geometry_free(&g);
