@@ -5,7 +5,9 @@ option(CANOPY_BUILD_TESTS "Build the Check test suite" ON)
 option(CANOPY_BUILD_BENCH "Build the benchmarks" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANOPY_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
-option(CANOPY_STATIC_CLI "Link the canopy program statically against SUNDIALS and inih" OFF)
+set(CANOPY_STATIC_CLI AUTO CACHE STRING
+  "Link the canopy program statically against SUNDIALS and inih: AUTO (where their archives exist), ON or OFF")
+set_property(CACHE CANOPY_STATIC_CLI PROPERTY STRINGS AUTO ON OFF)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -75,22 +77,40 @@ add_executable(canopy_cli src/cli.c)
 set_target_properties(canopy_cli PROPERTIES OUTPUT_NAME canopy)
 target_compile_options(canopy_cli PRIVATE ${CANOPY_WARNINGS})
 find_package(Threads REQUIRED)
-if(CANOPY_STATIC_CLI)
-  # Loading the shared libraries is about 1 ms of a ~5 ms solve; Debian ships
-  # the static archives too (libsundials-dev, libinih-dev).
-  set(CANOPY_SUNDIALS_STATIC)
+# Loading the shared libraries costs a process about 1 ms of a ~6 ms solve
+# (0.8 ms measured at P = 1), so by default the program links the static
+# archives where they exist (Debian ships them: libsundials-dev, libinih-dev);
+# the library itself stays shared.
+set(CANOPY_CLI_STATIC_LIBS)
+if(CANOPY_STATIC_CLI STREQUAL "AUTO" OR CANOPY_STATIC_CLI)
+  set(missing)
   foreach(lib ${CANOPY_SUNDIALS_LIBS})
     string(REGEX REPLACE "_shared$" "" lib ${lib})
-    if(NOT TARGET ${lib}_static)
-      message(FATAL_ERROR "CANOPY_STATIC_CLI: ${lib}_static not found")
+    if(TARGET ${lib}_static)
+      list(APPEND CANOPY_CLI_STATIC_LIBS ${lib}_static)
+    else()
+      list(APPEND missing ${lib}_static)
     endif()
-    list(APPEND CANOPY_SUNDIALS_STATIC ${lib}_static)
   endforeach()
-  find_library(CANOPY_INIH_STATIC NAMES libinih.a REQUIRED)
+  find_library(CANOPY_INIH_STATIC NAMES libinih.a)
+  if(NOT CANOPY_INIH_STATIC)
+    list(APPEND missing libinih.a)
+  endif()
+  if(missing)
+    if(NOT CANOPY_STATIC_CLI STREQUAL "AUTO")
+      message(FATAL_ERROR "CANOPY_STATIC_CLI: ${missing} not found")
+    endif()
+    message(STATUS "canopy program: shared SUNDIALS and inih (${missing} not found)")
+    set(CANOPY_CLI_STATIC_LIBS)
+  else()
+    list(APPEND CANOPY_CLI_STATIC_LIBS ${CANOPY_INIH_STATIC})
+  endif()
+endif()
+if(CANOPY_CLI_STATIC_LIBS)
   # the static library's own (shared) SUNDIALS dependencies follow on the link
   # line; with nothing left to resolve, --as-needed keeps them out
-  target_link_libraries(canopy_cli PRIVATE canopy_static ${CANOPY_SUNDIALS_STATIC}
-    ${CANOPY_INIH_STATIC} Threads::Threads m)
+  target_link_libraries(canopy_cli PRIVATE canopy_static ${CANOPY_CLI_STATIC_LIBS}
+    Threads::Threads m)
   target_link_options(canopy_cli PRIVATE LINKER:--as-needed)
 else()
   target_link_libraries(canopy_cli PRIVATE canopy Threads::Threads m)
