@@ -9,11 +9,13 @@
  * is evaluated with the actual (non-physical, wrinkled) hoop stretch, which
  * keeps it continuous there.
  *
- * The minimum of the result (over the RESULT_POINTS output points of a
- * solve, refined by a parabola) carries an error of order h^3 g''' and can
- * miss zones narrower than the spacing h, so each evaluation resamples the
- * held solution densely within two spacings of that minimum and refines it
- * by a parabola through the three smallest samples.
+ * The minimum of the result is taken at the extrema of the margin that
+ * CVODE's root finding locates (SEG_EXTREMA, meridian.h), which misses a
+ * minimum only where a maximum lies within the same step; each evaluation
+ * also resamples the held solution densely within S/250 of that minimum and
+ * refines it by a parabola through the three smallest samples (from when the
+ * minimum was read off 501 output points, whose error of order h^3 g'''
+ * could hide zones narrower than the spacing h).
  *
  * Driver: a geometric scan of the range by incremental loading; a sign
  * change of the indicator between two scan loads is located by a safeguarded
@@ -33,8 +35,8 @@
 /* Iterations allowed to one root (Illinois or bisection). */
 #define ROOT_MAX_ITERS 200
 /* Dense resampling around the minimum of the result: half-width in units of
-   S (two spacings of the result's grid) and number of points. */
-#define WINDOW_HALF (2.0 / (RESULT_POINTS - 1))
+   S (two spacings of a 501-point grid) and number of points. */
+#define WINDOW_HALF (2.0 / 500)
 #define WINDOW_POINTS 401
 /* Zone count changes searched for between two neighbouring loads. */
 #define MAX_COUNT_CHANGES 16
@@ -87,7 +89,7 @@ static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, 
     for (int i = 0; i < WINDOW_POINTS; i++)
         sout[i] = lo + (hi - lo) * i / (WINDOW_POINTS - 1);
     window_acc a = {S, 0, 3 * WINDOW_POINTS / 2, ss, gg, 0};
-    st = solution_sample(S, result_solution(S), sout, WINDOW_POINTS, window_sample, &a, NULL,
+    st = solution_sample(S, result_solution(S), sout, WINDOW_POINTS, 0, window_sample, &a, NULL,
                          S->errmsg);
     if (st == CANOPY_SUCCESS && a.bad)
         st = set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a resampled point");

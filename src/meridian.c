@@ -39,13 +39,29 @@
 #include <nvector/nvector_serial.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* ROOT_CURL: phibar leaves (-pi/2, 3 pi/2), a meridian that curls back on
    itself (formulation.md section 8): a failed trajectory, never a solution. */
-enum { ROOT_ZONE = 0, ROOT_AXIS, ROOT_SLACK, ROOT_STRETCH, ROOT_EXTREMUM, ROOT_CURL, NROOTS };
+/* ROOT_MAX_*: the maxima of SEG_EXTREMA (meridian.h), off (constant 1)
+   without it. */
+enum {
+    ROOT_ZONE = 0,
+    ROOT_AXIS,
+    ROOT_SLACK,
+    ROOT_STRETCH,
+    ROOT_EXTREMUM,
+    ROOT_CURL,
+    ROOT_MAX_NS,
+    ROOT_MAX_NT,
+    ROOT_MAX_LS,
+    ROOT_MAX_LT,
+    ROOT_MAX_RB,
+    NROOTS
+};
 
 struct meridian {
     const geometry *geo;
@@ -64,6 +80,8 @@ struct meridian {
     size_t nstops;              /* corners and pressure knots strictly inside (0, S), */
     double *stops;              /* increasing (see the head of the file) */
     int hidden;                 /* hidden_zone found a zone inside the last step */
+    int extrema;                /* SEG_EXTREMA in the current segment */
+    double dir;                 /* its direction of integration, +-1 */
     int fail;                   /* how the last segment broke down (enum meridian_failure) */
     double fail_s, fail_y[NY];  /* where, and the state there */
     long nrhs, nsteps, nshots;
@@ -88,11 +106,12 @@ int meridian_point(const meridian *m, double s, const double *y, int zone, point
     if (zone == ZONE_TAUT) {
         pv->ls = ls_t;
         pv->Nt = Nt_t;
+        pv->dls[0] = d[0], pv->dls[1] = d[1];
         return 0;
     }
-    double dls;
     pv->Nt = m->mat->Ncr;
-    return material_wrinkled(m->mat, pv->Ns, &pv->ls, &dls);
+    pv->dls[1] = 0.0;
+    return material_wrinkled(m->mat, pv->Ns, &pv->ls, &pv->dls[0]);
 }
 
 int meridian_zone_of(const meridian *m, double s, const double *y)
@@ -169,15 +188,51 @@ static int rhs(sunrealtype s, N_Vector yv, N_Vector ydot, void *user)
     return 0;
 }
 
+/* d/ds of N_s = F / r and lambda_theta = rb / r along the solution, from the
+   equations (d rb/ds = -lambda_s cos phibar, d F/ds = -N_theta cos phibar);
+   -1 at the axis (r = 0). */
+static int trajectory_slopes(const point_values *pv, const double *y, double *dNs, double *dlt)
+{
+    if (!(pv->r > 0.0)) return -1;
+    double c = cos(y[Y_PHB]);
+    *dNs = (-pv->Nt * c - pv->Ns * pv->r_s) / pv->r;
+    *dlt = (-pv->ls * c - pv->lt * pv->r_s) / pv->r;
+    return 0;
+}
+
 /* d/ds of the wrinkle margin g = N_theta,taut(N_s, lambda_theta) - N_cr along
-   the solution, from N_s = F / r, lambda_theta = rb / r and the equations. */
+   the solution. */
 static double margin_slope(const point_values *pv, const double *y)
 {
-    if (!(pv->r > 0.0)) return 0.0;
-    double c = cos(y[Y_PHB]);
-    double dNs = (-pv->Nt * c - pv->Ns * pv->r_s) / pv->r;
-    double dlt = (-pv->ls * c - pv->lt * pv->r_s) / pv->r;
+    double dNs, dlt;
+    if (trajectory_slopes(pv, y, &dNs, &dlt) != 0) return 0.0;
     return pv->dmargin[0] * dNs + pv->dmargin[1] * dlt;
+}
+
+/* The roots ROOT_MAX_*: the derivatives of the maximised quantities along the
+   direction of integration, which fall through zero at a maximum (N_theta is
+   N_cr, a constant, in a wrinkled zone). */
+static void maxima_roots(const meridian *m, const point_values *pv, const double *y, double *g)
+{
+    double dNs, dlt;
+    if (!m->extrema || trajectory_slopes(pv, y, &dNs, &dlt) != 0) {
+        for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
+            g[i] = 1.0;
+        return;
+    }
+    const double d = m->dir;
+    g[ROOT_MAX_NS] = d * dNs;
+    g[ROOT_MAX_NT] =
+        pv->zone == ZONE_TAUT ? d * (pv->dmargin[0] * dNs + pv->dmargin[1] * dlt) : 1.0;
+    g[ROOT_MAX_LS] = d * (pv->dls[0] * dNs + pv->dls[1] * dlt);
+    g[ROOT_MAX_LT] = d * dlt;
+    g[ROOT_MAX_RB] = -d * pv->ls * cos(y[Y_PHB]);
+    /* The slopes are differences of nearly equal terms near a maximum, which
+       can round to exactly 0 at the root and at CVODE's check a rounding
+       step past it, which CVODE rejects ("root found at and very near t"): a
+       zero counts as just past the maximum. */
+    for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
+        if (g[i] == 0.0) g[i] = -DBL_MIN;
 }
 
 double meridian_margin_slope(const meridian *m, double s, const double *y, int zone)
@@ -187,7 +242,8 @@ double meridian_margin_slope(const meridian *m, double s, const double *y, int z
 }
 
 /* The roots: the margin (zone interfaces), its extrema (where a zone thinner
-   than a step could hide, see meridian_segment), and the breakdowns. */
+   than a step could hide, see meridian_segment), the breakdowns and the
+   maxima of SEG_EXTREMA. */
 static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
 {
     meridian *m = user;
@@ -201,11 +257,14 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
         g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
         g[ROOT_STRETCH] = -1.0;
         g[ROOT_EXTREMUM] = 1.0;
+        for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
+            g[i] = 1.0;
         return 0;
     }
     g[ROOT_ZONE] = pv.margin;
     g[ROOT_STRETCH] = pv.ls;
     g[ROOT_EXTREMUM] = margin_slope(&pv, y);
+    maxima_roots(m, &pv, y, g);
     return 0;
 }
 
@@ -228,6 +287,10 @@ static int integrator_init(meridian *m, struct integrator *it, int n)
     if (CVodeSetUserData(it->cvode, m) != CV_SUCCESS) return -1;
     if (CVodeSetMaxNumSteps(it->cvode, set->max_steps) != CV_SUCCESS) return -1;
     if (CVodeRootInit(it->cvode, NROOTS, roots) != CV_SUCCESS) return -1;
+    int dirs[NROOTS] = {0};
+    for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
+        dirs[i] = -1;
+    if (CVodeSetRootDirection(it->cvode, dirs) != CV_SUCCESS) return -1;
     it->nls = SUNNonlinSol_FixedPoint(it->y, 0, m->ctx);
     if (!it->nls || CVodeSetNonlinearSolver(it->cvode, it->nls) != CV_SUCCESS) return -1;
     return 0;
@@ -419,8 +482,10 @@ int meridian_failure(const meridian *m, double *s, double *y)
 }
 
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
-                     int sens, const double *sout, size_t nout, sample_fn fn, void *user, char *err)
+                     int flags, const double *sout, size_t nout, sample_fn fn, void *user,
+                     char *err)
 {
+    const int sens = flags & SEG_SENS;
     m->cur = sens ? &m->full : &m->plain;
     void *cv = m->cur->cvode;
     N_Vector yv = m->cur->y;
@@ -437,7 +502,8 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     int nevents = 0, stop = 0;
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
-    double tstop = next_stop(m, sa, sb, dir);   /* sb or the next stop */
+    m->extrema = (flags & SEG_EXTREMA) && fn, m->dir = dir;
+    double tstop = next_stop(m, sa, sb, dir); /* sb or the next stop */
     if (!fn) nout = 0;
     if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
         return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
@@ -484,6 +550,10 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
                                                 : "the meridional stretch vanishes",
                              s);
         }
+        /* a maximum or an extremum of the margin (SEG_EXTREMA) */
+        if (m->extrema && flag == CV_ROOT_RETURN && !interface &&
+            fn(user, s, y, m->zone | ROW_EXTREMUM))
+            break;
         if (interface) {
             if (++nevents > m->set->max_events) {
                 broke(m, FAIL_OTHER, s, y);
@@ -504,7 +574,9 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         }
         if (flag != CV_ROOT_RETURN && dir * (s - sb) >= 0.0) break;
         if (flag == CV_TSTOP_RETURN && tstop != sb) {
-            /* at a corner or a knot: restart past it, with the next stop */
+            /* at a corner or a knot (a kink: a row with SEG_EXTREMA): restart
+               past it, with the next stop */
+            if (m->extrema && fn(user, s, y, m->zone | ROW_EXTREMUM)) break;
             accumulate(m);
             tstop = next_stop(m, s, sb, dir);
             if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)

@@ -19,14 +19,26 @@ enum { Y_PHI = NY, Y_PSI = NY + 9, NYS = NY + 12 };
 enum zone { ZONE_TAUT = 0, ZONE_WRINKLED = 1 };
 
 /* Called at every requested output point and at every zone interface (twice:
-   with the old and then with the new zone). Return nonzero to stop. */
+   with the old and then with the new zone); with SEG_EXTREMA also at the
+   extrema rows, whose zone carries ROW_EXTREMUM. Return nonzero to stop. */
 typedef int (*sample_fn)(void *user, double s, const double *y, int zone);
+
+/* meridian_segment flags. SEG_SENS: the sensitivities travel with the state.
+   SEG_EXTREMA (with a sample_fn): a row, its zone or'ed with ROW_EXTREMUM, at
+   every local maximum of N_s, N_theta, lambda_s, lambda_theta and rbar along
+   the segment, at every extremum of the wrinkle margin and at every stop
+   (corner or knot), each located by CVODE's root finding on the derivative
+   along the trajectory: maxima and minima taken over the rows are then exact
+   to the integration's tolerance, whatever the output points. */
+enum { SEG_SENS = 1, SEG_EXTREMA = 2 };
+#define ROW_EXTREMUM 0x100
 
 /* Pointwise quantities at a state (closure of formulation.md section 1). */
 typedef struct {
     double z, r, Ns, Nt, ls, lt, margin; /* margin = N_theta,taut - N_cr */
     double r_s;                          /* dr/ds of the undeformed meridian */
     double dmargin[2];                   /* d margin / d(N_s, lambda_theta) */
+    double dls[2];                       /* d lambda_s / d(N_s, lambda_theta), in the zone */
     int zone;
 } point_values;
 
@@ -38,12 +50,12 @@ void meridian_free(meridian *m);
 
 /* Integrates from sa to sb starting at y0 (NY values) with
    pressure magnitude p0, the zone taken from the state. yout receives the
-   NYS values at sb with the sensitivities relative to sa when sens is set,
-   else NY values (a cheaper integration); sb < sa integrates
+   NYS values at sb with the sensitivities relative to sa when flags has
+   SEG_SENS, else NY values (a cheaper integration); sb < sa integrates
    downwards. Outputs at sout[0..nout) (ordered from sa to sb) go to fn. On failure returns a
    negative status with a message in err naming s and the cause. */
 int meridian_segment(meridian *m, double p0, double sa, double sb, const double *y0, double *yout,
-                     int sens, const double *sout, size_t nout, sample_fn fn, void *user,
+                     int flags, const double *sout, size_t nout, sample_fn fn, void *user,
                      char *err);
 
 /* How the last meridian_segment broke down: FAIL_NONE (it did not), FAIL_AXIS

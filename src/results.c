@@ -2,13 +2,15 @@
  * Post-processing of a converged solution (the solution object of
  * solution.c, whatever method made it): one more integration with dense
  * outputs gives the wrinkle zones (from the zone interfaces the integrator
- * reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and the
- * meridian profile. The arrays of a profile belong to it. Results are in
- * scaled units here; solver.c converts them. When Newton's last evaluation
- * of the shooting equations was at the root itself (shoot_replay), its
- * samples at the result points stand in for that integration, for results
- * and for profiles of RESULT_POINTS points: the same trajectory, one
- * integration less per load step (and per a-posteriori check).
+ * reports), the maxima of N_s, N_theta, lambda_s, lambda_theta and rbar and
+ * the minimum of the margin (at the rows of SEG_EXTREMA, meridian.h, where
+ * root finding located them) and the meridian profile. The arrays of a
+ * profile belong to it. Results are in scaled units here; solver.c converts
+ * them. When Newton's last evaluation of the shooting equations was at the
+ * root itself (shoot_replay), its samples stand in for that integration, for
+ * results and for profiles of as many points as it recorded: the same
+ * trajectory, one integration less per load step (and per a-posteriori
+ * check).
  */
 #include "results.h"
 #include "apex.h"
@@ -47,8 +49,6 @@ typedef struct {
     canopy_result *res;
     int zone, started, overflow, bad;
     double zbE;
-    sample_row prev[2]; /* the last two samples */
-    int nprev;
     double best[NQ], s_best[NQ];
 } result_acc;
 
@@ -63,28 +63,14 @@ static void consider(result_acc *a, int q, double v, double s)
     if (v > a->best[q]) a->best[q] = v, a->s_best[q] = s;
 }
 
-/* Every sample is a candidate for each maximum, and so is the vertex of the
-   parabola through each sample that is a local maximum and its neighbours
-   (when all three lie in one zone): the error of the maxima falls from
-   O(h^2) to O(h^3) in the spacing h of the samples. Zone interfaces and
-   both ends are samples themselves. */
+/* Every row is a candidate for each maximum: the output points, both ends,
+   the zone interfaces and the rows of SEG_EXTREMA (meridian.h), at which
+   CVODE's root finding located each interior maximum and each extremum of
+   the margin (and the corners, where a maximum may sit on a kink). */
 static void track_maxima(result_acc *a, const sample_row *cur)
 {
     for (int q = 0; q < NQ; q++)
         if (counts(q, cur->zone)) consider(a, q, cur->v[q], cur->s);
-    const sample_row *l = &a->prev[0], *m = &a->prev[1];
-    if (a->nprev == 2 && l->zone == m->zone && m->zone == cur->zone && l->s != m->s &&
-        m->s != cur->s)
-        for (int q = 0; q < NQ; q++) {
-            if (!counts(q, cur->zone) || m->v[q] < l->v[q] || m->v[q] < cur->v[q]) continue;
-            const double ss[3] = {l->s, m->s, cur->s}, g[3] = {-l->v[q], -m->v[q], -cur->v[q]};
-            double gv, sv;
-            parabola_min(ss, g, &gv, &sv);
-            consider(a, q, -gv, sv);
-        }
-    a->prev[0] = a->prev[1];
-    a->prev[1] = *cur;
-    if (a->nprev < 2) a->nprev++;
 }
 
 static int result_sample(void *user, double s, const double *y, int zone)
@@ -92,10 +78,16 @@ static int result_sample(void *user, double s, const double *y, int zone)
     result_acc *a = user;
     canopy_result *r = a->res;
     point_values pv;
+    const int extremum = (zone & ROW_EXTREMUM) != 0;
+    zone &= ~ROW_EXTREMUM;
     if (meridian_point(a->S->model.mer, s, y, zone, &pv) != 0) {
         a->bad = 1;
         return 1;
     }
+    const sample_row row = {s, {pv.Ns, pv.Nt, pv.ls, pv.lt, -pv.margin, y[Y_RB]}, zone};
+    track_maxima(a, &row);
+    /* the SEG_EXTREMA rows may come after the others (shoot_replay) */
+    if (extremum) return 0;
     if (!a->started || zone != a->zone) {
         if (zone == ZONE_WRINKLED) {
             if (r->nzones == CANOPY_MAX_ZONES) {
@@ -110,8 +102,6 @@ static int result_sample(void *user, double s, const double *y, int zone)
         a->zone = zone;
     }
     if (zone == ZONE_WRINKLED) r->zones[r->nzones - 1][1] = s;
-    const sample_row row = {s, {pv.Ns, pv.Nt, pv.ls, pv.lt, -pv.margin, y[Y_RB]}, zone};
-    track_maxima(a, &row);
     a->zbE = y[Y_ZB];
     return 0;
 }
@@ -172,10 +162,10 @@ int solution_results(canopy_solver *S, canopy_result *res)
     for (int q = 0; q < NQ; q++)
         a.best[q] = -INFINITY;
     /* the root's own evaluation sampled it already, as a rule */
-    if (!shoot_replay(S, S->held.sh, sol, result_sample, &a, yend)) {
+    if (!shoot_replay(S, S->held.sh, sol, 1, result_sample, &a, yend)) {
         double *s = solution_points(S, RESULT_POINTS);
         if (!s) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-        int st = solution_sample(S, sol, s, RESULT_POINTS, result_sample, &a, yend, S->errmsg);
+        int st = solution_sample(S, sol, s, RESULT_POINTS, 1, result_sample, &a, yend, S->errmsg);
         free(s);
         if (st != CANOPY_SUCCESS) return st;
     }
@@ -410,8 +400,9 @@ canopy_profile *canopy_solver_profile(canopy_solver *S, size_t n)
     }
     const solution *sol = result_solution(S);
     int st = CANOPY_SUCCESS;
-    if (n != RESULT_POINTS || !shoot_replay(S, S->held.sh, sol, profile_sample, &a, NULL))
-        st = solution_sample(S, sol, s, n, profile_sample, &a, NULL, S->errmsg);
+    if (n != shoot_record_points(S->held.sh) ||
+        !shoot_replay(S, S->held.sh, sol, 0, profile_sample, &a, NULL))
+        st = solution_sample(S, sol, s, n, 0, profile_sample, &a, NULL, S->errmsg);
     free(s);
     if (st == CANOPY_SUCCESS && !a.fail && solution_descending(sol)) reverse_profile(p);
     if (st == CANOPY_SUCCESS && a.fail)

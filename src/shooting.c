@@ -97,12 +97,16 @@ struct shooter {
        since, and whether the next evaluation is recorded even if first */
     double quad, quad_rtol;
     int quad_nseg, since_verify, record_first;
-    /* the samples of the last evaluation at the result points (see
+    /* the samples of the last evaluation at the result points and its zone
+       interfaces (rows), its SEG_EXTREMA rows apart (xrows: the moves of
+       move_record leave their zbar as it was, which no result reads; see
        shoot_replay), and what they are of */
-    shot_row *rows;
-    size_t nrows, cap;
+    shot_row *rows, *xrows;
+    size_t nrows, cap, nx, xcap;
     double *sout, sout_S, zb;
-    double *ends; /* the end state of each segment (NYS values) */
+    size_t nsout;       /* the record's output points: RESULT_POINTS, or warm_points */
+    size_t warm_points; /* those of a warm solve (0: WARM_POINTS; see move_record) */
+    double *ends;       /* the end state of each segment (NYS values) */
     int ends_cap;
     int rec_ok, rec_valid;
     solution rec;
@@ -126,9 +130,9 @@ static void shooter_release(shooter *sh)
 
 static void shooter_forget(shooter *sh)
 {
-    free(sh->rows), free(sh->sout), free(sh->ends);
-    sh->rows = NULL, sh->sout = NULL, sh->ends = NULL, sh->ends_cap = 0;
-    sh->nrows = sh->cap = 0, sh->rec_valid = 0;
+    free(sh->rows), free(sh->xrows), free(sh->sout), free(sh->ends);
+    sh->rows = sh->xrows = NULL, sh->sout = NULL, sh->ends = NULL, sh->ends_cap = 0;
+    sh->nrows = sh->cap = sh->nx = sh->xcap = 0, sh->rec_valid = 0;
     solution_free(&sh->rec);
 }
 
@@ -164,18 +168,27 @@ static double *jac_at(const shooter *sh, double *jac, int i, int j)
     return sh->mu < 0 ? jac + i + (size_t)j * sh->N : &BAND_AT(jac, sh->mu, sh->mu, i, j);
 }
 
+/* Appends a row to rows (n of cap: first, then doubled); NULL if out of
+   memory. */
+static shot_row *new_row(shot_row **rows, size_t *n, size_t *cap, size_t first)
+{
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : first;
+        shot_row *r = realloc(*rows, c * sizeof *r);
+        if (!r) return NULL;
+        *rows = r, *cap = c;
+    }
+    return &(*rows)[(*n)++];
+}
+
 /* Records a sample of the evaluation (zbar continued across segments). */
 static int record_row(void *user, double s, const double *y, int zone)
 {
     shooter *sh = user;
-    if (sh->nrows == sh->cap) {
-        size_t cap = sh->cap ? 2 * sh->cap : 2 * RESULT_POINTS;
-        shot_row *r = realloc(sh->rows, cap * sizeof *r);
-        if (!r) return sh->rec_ok = 0; /* no record, the evaluation goes on */
-        sh->rows = r, sh->cap = cap;
-    }
-    shot_row *r = &sh->rows[sh->nrows++];
-    r->s = s, r->zone = zone, r->seg = sh->seg;
+    shot_row *r = zone & ROW_EXTREMUM ? new_row(&sh->xrows, &sh->nx, &sh->xcap, 16)
+                                      : new_row(&sh->rows, &sh->nrows, &sh->cap, 2 * RESULT_POINTS);
+    if (!r) return sh->rec_ok = 0; /* no record, the evaluation goes on */
+    r->s = s, r->zone = zone & ~ROW_EXTREMUM, r->seg = sh->seg;
     memcpy(r->y, y, sizeof r->y);
     memcpy(r->sens, y + NY, sizeof r->sens);
     r->y[Y_ZB] += sh->zb;
@@ -188,12 +201,15 @@ static int record_row(void *user, double s, const double *y, int zone)
    already meets the tolerances (the results then integrate once more). */
 static int recording(shooter *sh, const canopy_solver *S, const solution *sol, int want)
 {
-    sh->rec_valid = 0, sh->nrows = 0, sh->zb = 0.0;
+    sh->rec_valid = 0, sh->nrows = sh->nx = 0, sh->zb = 0.0;
     if (sol->start != BC_SKIRT || !want) return sh->rec_ok = 0;
-    if (!sh->sout || sh->sout_S != S->model.geo.S) {
+    const size_t np = !S->held.warm     ? RESULT_POINTS
+                      : sh->warm_points ? sh->warm_points
+                                        : WARM_POINTS;
+    if (!sh->sout || sh->sout_S != S->model.geo.S || sh->nsout != np) {
         free(sh->sout);
-        sh->sout = solution_points(S, RESULT_POINTS);
-        sh->sout_S = S->model.geo.S;
+        sh->sout = solution_points(S, np);
+        sh->sout_S = S->model.geo.S, sh->nsout = sh->sout ? np : 0;
     }
     if (sh->ends_cap < sol->nseg) {
         double *e = realloc(sh->ends, (size_t)sol->nseg * NYS * sizeof *e);
@@ -238,15 +254,18 @@ static const shot_row *recorded_rows(const canopy_solver *S, const shooter *sh, 
     return sh->rows;
 }
 
-int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, sample_fn fn,
-                 void *user, double *yend)
+int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, int extrema,
+                 sample_fn fn, void *user, double *yend)
 {
     size_t n;
     double y[NY];
     const shot_row *rows = recorded_rows(S, sh, sol, &n, y);
     if (!rows) return 0;
-    for (size_t i = 0; i < n && !fn(user, rows[i].s, rows[i].y, rows[i].zone); i++)
-        ;
+    size_t i = 0;
+    while (i < n && !fn(user, rows[i].s, rows[i].y, rows[i].zone))
+        i++;
+    for (size_t j = 0; extrema && i == n && j < sh->nx; j++)
+        if (fn(user, sh->xrows[j].s, sh->xrows[j].y, sh->xrows[j].zone | ROW_EXTREMUM)) break;
     if (yend) memcpy(yend, y, sizeof y);
     return 1;
 }
@@ -280,12 +299,12 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
         }
         size_t jo = io;
         sh->seg = k;
-        while (rec && jo < RESULT_POINTS &&
+        while (rec && jo < sh->nsout &&
                (sh->sout[jo] < sol->s[k + 1] || (k == n - 1 && sh->sout[jo] <= sol->s[k + 1])))
             jo++;
-        int st = meridian_segment(S->model.mer, p, sol->s[k], sol->s[k + 1], y0, y, 1,
-                                  rec ? sh->sout + io : NULL, jo - io, rec ? record_row : NULL, sh,
-                                  S->shot_err);
+        int st = meridian_segment(S->model.mer, p, sol->s[k], sol->s[k + 1], y0, y,
+                                  SEG_SENS | (rec ? SEG_EXTREMA : 0), rec ? sh->sout + io : NULL,
+                                  jo - io, rec ? record_row : NULL, sh, S->shot_err);
         if (st != CANOPY_SUCCESS) return st;
         if (rec) memcpy(sh->ends + (size_t)k * NYS, y, sizeof y);
         io = jo;
@@ -532,6 +551,11 @@ static int move_record(shooter *sh, const canopy_solver *S, const solution *sol,
     if (ok) {
         quadrature(q, k, z, &err);
         ok = err <= 0.1 * (S->model.set.rtol * zmax + S->model.set.atol);
+        /* the grid is too coarse for these tolerances: warm records from now
+           on on twice the intervals (the quadrature is O(h^4)), up to
+           RESULT_POINTS */
+        if (!ok && S->held.warm && sh->nsout < RESULT_POINTS)
+            sh->warm_points = 2 * sh->nsout - 1 < RESULT_POINTS ? 2 * sh->nsout - 1 : RESULT_POINTS;
     }
     for (size_t i = 0; ok && i < n; i++)
         sh->rows[i].y[Y_ZB] += z[at[i]];
@@ -581,6 +605,12 @@ static int move_record(shooter *sh, const canopy_solver *S, const solution *sol,
     }
     free(h);
     if (!ok) return sh->rec_valid = 0, -1;
+    for (size_t i = 0; i < sh->nx; i++) {
+        shot_row *r = &sh->xrows[i];
+        double y[NY];
+        moved_state(sh, du, r->seg, r->y, r->sens, y);
+        memcpy(r->y, y, sizeof y);
+    }
     memcpy(sh->rec.u, u1, (size_t)sh->N * sizeof *u1);
     memcpy(sh->rec_yend, sh->rows[n - 1].y, sizeof sh->rec_yend);
     return 0;
@@ -655,6 +685,11 @@ static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v,
     }
     free(du);
     return done;
+}
+
+size_t shoot_record_points(const shooter *sh)
+{
+    return sh ? sh->nsout : 0;
 }
 
 double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol)
@@ -868,7 +903,7 @@ int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, c
         asc[k] = down ? dst->s[n - 1 - k] : dst->s[k + 1];
     int same = solution_descending(src) == down;
     node_acc a = {dst->u, dst->s, same ? 1 : n - 1, same ? 1 : -1, 0};
-    int st = solution_sample(S, src, asc, (size_t)(n - 1), collect_nodes, &a, NULL, err);
+    int st = solution_sample(S, src, asc, (size_t)(n - 1), 0, collect_nodes, &a, NULL, err);
     free(asc);
     if (st == CANOPY_SUCCESS && a.found != n - 1)
         st = set_error(err, CANOPY_EINTEGRATE, "could not sample the solution at its nodes");
@@ -907,7 +942,7 @@ int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double
     double top = src->start == BC_APEX ? src->s[0] : S->model.geo.S;
     for (int i = 0; i < PLACE_POINTS; i++)
         pts[i] = top * i / (PLACE_POINTS - 1.0);
-    st = solution_sample(S, src, pts, PLACE_POINTS, collect_F, &a, NULL, err);
+    st = solution_sample(S, src, pts, PLACE_POINTS, 0, collect_F, &a, NULL, err);
     if (st != CANOPY_SUCCESS) goto done;
     if (a.n > 1 && a.s[0] > a.s[a.n - 1]) reverse(a.s, a.n), reverse(a.F, a.n);
     cum[0] = 0.0;

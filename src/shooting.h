@@ -27,16 +27,20 @@ void shooter_free(shooter *sh);
 int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_iters,
                 double *tangent, int *iters, char *err);
 /* Every evaluation of the shooting equations from the skirt records its
-   samples at the result points (solution_points(S, RESULT_POINTS)) and the
-   zone interfaces. If the last one was at exactly sol (layout, unknowns,
-   load) with the solver's present tolerances and pressure shape, replays
-   them into fn (in the order of integration, until fn returns nonzero), puts
+   samples at the result points (solution_points(S, n) with n =
+   shoot_record_points: RESULT_POINTS, or WARM_POINTS in a warm solve), the
+   zone interfaces and the rows of SEG_EXTREMA (meridian.h). If the last one
+   was at exactly sol (layout, unknowns, load) with the solver's present
+   tolerances and pressure shape, replays them into fn (in the order of
+   integration, until fn returns nonzero; the SEG_EXTREMA rows, flagged
+   ROW_EXTREMUM, only with extrema set), puts
    the end state in yend (may be NULL) and returns 1; else returns 0. The
    trajectory solution_sample integrates (but for zbar, which restarts at 0
    in each segment and enters the error control): it spares results.c one
    more integration of the root. */
-int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, sample_fn fn,
-                 void *user, double *yend);
+int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, int extrema,
+                 sample_fn fn, void *user, double *yend);
+size_t shoot_record_points(const shooter *sh);
 /* The residual predicted for the record shoot_replay would replay for sol,
    when a one-step acceptance made it (shooting.c), else 0. */
 double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol);

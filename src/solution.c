@@ -77,7 +77,8 @@ static int segment_start(const canopy_solver *S, const solution *sol, int k, dou
 
 /* The outputs sout (in the order of integration) segment by segment. */
 static int sample_segments(const canopy_solver *S, const solution *sol, const double *sout,
-                           size_t nout, sample_fn fn, void *user, double *yend, char *err)
+                           size_t nout, int extrema, sample_fn fn, void *user, double *yend,
+                           char *err)
 {
     double y0[NY], y[NYS], p;
     y[Y_ZB] = 0.0;
@@ -90,8 +91,9 @@ static int sample_segments(const canopy_solver *S, const solution *sol, const do
             j++;
         if (segment_start(S, sol, k, y[Y_ZB], y0, &p) != 0)
             return set_error(err, CANOPY_EINTEGRATE, "no start state for segment %d", k);
-        int st = meridian_segment(S->model.mer, p, sol->s[k], end, y0, y, 1, sout + i, j - i, fn,
-                                  user, err);
+        int st = meridian_segment(S->model.mer, p, sol->s[k], end, y0, y,
+                                  SEG_SENS | (extrema ? SEG_EXTREMA : 0), sout + i, j - i, fn, user,
+                                  err);
         if (st != CANOPY_SUCCESS) return st;
         i = j;
     }
@@ -110,7 +112,7 @@ double *solution_points(const canopy_solver *S, size_t n)
 }
 
 int solution_sample(const canopy_solver *S, const solution *sol, const double *sout, size_t nout,
-                    sample_fn fn, void *user, double *yend, char *err)
+                    int extrema, sample_fn fn, void *user, double *yend, char *err)
 {
     double *rev = NULL;
     if (solution_descending(sol) && nout > 0) {
@@ -131,7 +133,7 @@ int solution_sample(const canopy_solver *S, const solution *sol, const double *s
             st = set_error(err, st, "no apex state at lambda_a = %g", sol->u[0]);
     }
     if (st == CANOPY_SUCCESS)
-        st = sample_segments(S, sol, sout + ncap, nout - ncap, fn, user, yend, err);
+        st = sample_segments(S, sol, sout + ncap, nout - ncap, extrema, fn, user, yend, err);
     free(rev);
     return st;
 }

@@ -55,14 +55,23 @@ int solution_descending(const solution *sol);
 /* canopy_solver is defined in solver_impl.h; solution_sample reads its models. */
 /* ---- sampling a solution (solution.c) ------------------------------------------- */
 
-/* Points at which results sample a solution. */
+/* Points at which results sample a solution, and profiles of as many points
+   replay the record of the root's own evaluation (shoot_replay), as
+   canopy_verify's do after a cold start. A warm solve (a sweep's load
+   steps) records WARM_POINTS: its results need none (their maxima and the
+   margin's minimum are rows of their own, SEG_EXTREMA in meridian.h), only
+   the first-order move of a record (shooting.c, move_record) a grid, and
+   on 200 intervals that takes as many integrations as on 500 (the 100-load
+   sweep 0.05 ... 2.5: 215 against 209) at 40 % fewer output points. */
 #define RESULT_POINTS 501
+#define WARM_POINTS 201
 /* n >= 2 uniform points on [0, S] (malloc'd), or NULL. */
 double *solution_points(const canopy_solver *S, size_t n);
 
 /* Integrates sol with outputs at sout (increasing s), reported in the order
-   of integration; yend (may be NULL) receives the state at the end. */
+   of integration, and with extrema set the rows of SEG_EXTREMA (meridian.h);
+   yend (may be NULL) receives the state at the end. */
 int solution_sample(const canopy_solver *S, const solution *sol, const double *sout, size_t nout,
-                    sample_fn fn, void *user, double *yend, char *err);
+                    int extrema, sample_fn fn, void *user, double *yend, char *err);
 
 #endif /* CANOPY_SOLUTION_H */

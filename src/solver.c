@@ -417,7 +417,7 @@ static int shoot_ring_down(canopy_solver *S)
     for (int k = 0; k <= n; k++)
         S->held.ring.s[k] = sol->s[n - k];
     double yE[NY];
-    int st = solution_sample(S, sol, NULL, 0, NULL, NULL, yE, S->errmsg);
+    int st = solution_sample(S, sol, NULL, 0, 0, NULL, NULL, yE, S->errmsg);
     if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->held.ring, S->errmsg);
     if (st == CANOPY_SUCCESS) {
         int iters;

@@ -228,10 +228,12 @@ END_TEST
 /* Two independent routes: shooting from the skirt up and from the ring down
    (unknowns F_E, p) solve different discretised problems; they agree to the
    tolerance. */
-/* The maxima of a result (501 output points, refined by parabolas) against
+/* The maxima of a result (located by CVODE's root finding on their
+   derivatives, meridian.h SEG_EXTREMA, not read off output points) against
    the maxima over a profile of 400001 points of the same solution, whose
-   grid error is below 1e-10: at P = 0.3 the maximum of N_s lies inside the
-   meridian (s = 3.6), at P = 2.5 the maxima of the stretches do. */
+   grid error is below 1e-10: at P = 0.3 the maxima of N_s (s = 3.6) and of
+   rbar lie inside the meridian, at P = 2.5 those of the stretches do. On 501
+   output points refined by parabolas max N_s was 3e-9 off at P = 0.3. */
 START_TEST(result_maxima_should_match_those_of_a_dense_profile)
 {
     const double loads[] = {0.3, 2.5};
@@ -243,16 +245,18 @@ START_TEST(result_maxima_should_match_those_of_a_dense_profile)
         solve(s, loads[k], &r);
         canopy_profile *pr = canopy_solver_profile(s, 400001);
         ck_assert_ptr_nonnull(pr);
-        double m[4] = {-1.0, -1.0, -1.0, -1.0};
+        double m[5] = {-1.0, -1.0, -1.0, -1.0, -1.0};
         for (size_t i = 0; i < pr->count; i++) {
             m[0] = fmax(m[0], pr->Ns[i]), m[1] = fmax(m[1], pr->Ntheta[i]);
+            m[4] = fmax(m[4], pr->rbar[i]);
             if (pr->wrinkled[i]) continue;
             m[2] = fmax(m[2], pr->lambda_s[i]), m[3] = fmax(m[3], pr->lambda_theta[i]);
         }
-        ck_assert_close(r.max_Ns, m[0], 1e-8, 0);
-        ck_assert_close(r.max_Ntheta, m[1], 1e-8, 0);
+        ck_assert_close(r.max_Ns, m[0], 1e-10, 0);
+        ck_assert_close(r.max_Ntheta, m[1], 1e-10, 0);
         ck_assert_close(r.max_lambda_s, m[2], 1e-10, 0);
         ck_assert_close(r.max_lambda_theta, m[3], 1e-10, 0);
+        ck_assert_close(r.max_rbar, m[4], 1e-10, 0);
         canopy_profile_free(pr);
         canopy_solver_free(s);
         canopy_scene_free(sc);
