@@ -273,10 +273,10 @@ int canopy_critical(canopy_solver *solver, double P_from, double P_to, canopy_cr
 
 /* The minimum over the meridian of the wrinkle margin N_theta,taut - N_cr of
    the solution the solver holds, and the arclength s where it is attained
-   (neither may be NULL). Unlike res.min_wrinkle_margin (the
-   minimum over the output points of a solve) it is refined by dense
-   resampling, so it is accurate to about 1e-10 and smooth in P: negative when
-   part of the meridian is wrinkled, about linear in P near a critical load.
+   (neither may be NULL): res.min_wrinkle_margin and res.s_min_margin of the
+   held solution, located by root finding on the margin's derivative, so
+   accurate to the integration's tolerance and smooth in P: negative when part
+   of the meridian is wrinkled, about linear in P near a critical load.
    CANOPY_EINVAL without a solution; CANOPY_EUNSUPPORTED with
    solver.method = march. */
 int canopy_wrinkle_margin(canopy_solver *solver, double *margin, double *s);

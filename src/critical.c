@@ -9,13 +9,9 @@
  * is evaluated with the actual (non-physical, wrinkled) hoop stretch, which
  * keeps it continuous there.
  *
- * The minimum of the result is taken at the extrema of the margin that
- * CVODE's root finding locates (SEG_EXTREMA, meridian.h), which misses a
- * minimum only where a maximum lies within the same step; each evaluation
- * also resamples the held solution densely within S/250 of that minimum and
- * refines it by a parabola through the three smallest samples (from when the
- * minimum was read off 501 output points, whose error of order h^3 g'''
- * could hide zones narrower than the spacing h).
+ * The minimum is the result's own (min_wrinkle_margin): it is taken at the
+ * extrema of the margin that CVODE's root finding locates (SEG_EXTREMA,
+ * meridian.h), exact to the integration's tolerance.
  *
  * Driver: a geometric scan of the range by incremental loading; a sign
  * change of the indicator between two scan loads is located by a safeguarded
@@ -34,92 +30,15 @@
 #define ROOT_XTOL 1e-8
 /* Iterations allowed to one root (Illinois or bisection). */
 #define ROOT_MAX_ITERS 200
-/* Dense resampling around the minimum of the result: half-width in units of
-   S (two spacings of a 501-point grid) and number of points. */
-#define WINDOW_HALF (2.0 / 500)
-#define WINDOW_POINTS 401
 /* Zone count changes searched for between two neighbouring loads. */
 #define MAX_COUNT_CHANGES 16
 
 /* ---- indicator ------------------------------------------------------------------ */
 
-typedef struct {
-    const canopy_solver *S;
-    size_t n, cap;
-    double *s, *g;
-    int bad;
-} window_acc;
-
-static int window_sample(void *user, double s, const double *y, int zone)
-{
-    window_acc *a = user;
-    point_values pv;
-    if (meridian_point(a->S->model.mer, s, y, zone, &pv) != 0) {
-        a->bad = 1;
-        return 1;
-    }
-    if (a->n < a->cap) {
-        a->s[a->n] = s;
-        a->g[a->n] = pv.margin;
-        a->n++;
-    }
-    return 0;
-}
-
-/* The minimum of the margin over the held solution, refined around s0 (the
-   minimum over the result's points, of value g0). */
-static int refined_margin(canopy_solver *S, double g0, double s0, double *gmin, double *smin)
-{
-    *gmin = g0, *smin = s0;
-    if (S->model.set.method == METHOD_MARCH) return CANOPY_SUCCESS; /* its own grid only */
-    /* in scaled units inside (solver.c) */
-    const double E = S->units.stiff, l = S->units.len;
-    g0 /= E, s0 /= l;
-    *gmin = g0, *smin = s0;
-    int st = CANOPY_SUCCESS;
-    const double len = S->model.geo.S, w = WINDOW_HALF * len;
-    double lo = fmax(0.0, s0 - w), hi = fmin(len, s0 + w);
-    if (!(hi > lo)) {
-        *gmin *= E, *smin *= l;
-        return CANOPY_SUCCESS;
-    }
-    double *buf = malloc((size_t)(WINDOW_POINTS + 3 * WINDOW_POINTS) * sizeof *buf);
-    if (!buf) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    double *sout = buf, *ss = buf + WINDOW_POINTS, *gg = ss + 3 * WINDOW_POINTS / 2;
-    for (int i = 0; i < WINDOW_POINTS; i++)
-        sout[i] = lo + (hi - lo) * i / (WINDOW_POINTS - 1);
-    window_acc a = {S, 0, 3 * WINDOW_POINTS / 2, ss, gg, 0};
-    st = solution_sample(S, result_solution(S), sout, WINDOW_POINTS, 0, window_sample, &a, NULL,
-                         S->errmsg);
-    if (st == CANOPY_SUCCESS && a.bad)
-        st = set_error(S->errmsg, CANOPY_EINTEGRATE, "no stretch at a resampled point");
-    if (st == CANOPY_SUCCESS && a.n > 0) {
-        size_t k = 0;
-        for (size_t i = 1; i < a.n; i++)
-            if (gg[i] < gg[k]) k = i;
-        if (gg[k] < *gmin) *gmin = gg[k], *smin = ss[k];
-        /* neighbours distinct in s (an interface is reported twice) */
-        size_t i0 = k, i2 = k;
-        while (i0 > 0 && ss[i0] == ss[k])
-            i0--;
-        while (i2 + 1 < a.n && ss[i2] == ss[k])
-            i2++;
-        if (ss[i0] != ss[k] && ss[i2] != ss[k]) {
-            const double s3[3] = {ss[i0], ss[k], ss[i2]}, g3[3] = {gg[i0], gg[k], gg[i2]};
-            double gv, sv;
-            parabola_min(s3, g3, &gv, &sv);
-            if (gv < *gmin) *gmin = gv, *smin = sv;
-        }
-    }
-    free(buf);
-    *gmin *= E, *smin *= l;
-    return st;
-}
-
 /* The state of the canopy at one load. */
 typedef struct {
     double P, x; /* load and its logarithm */
-    double g, s; /* refined minimum margin and where */
+    double g, s; /* minimum margin and where */
     double held; /* the load the solver holds afterwards (scaled) */
     int count;   /* zones: at least 1 when g < 0, 0 when g >= 0 */
     int nzones;
@@ -130,9 +49,8 @@ static int probe_at(canopy_solver *S, double P, probe *pb)
 {
     canopy_result r;
     int st = canopy_solve(S, P, &r);
-    if (st == CANOPY_SUCCESS)
-        st = refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, &pb->g, &pb->s);
     if (st != CANOPY_SUCCESS) return st;
+    pb->g = r.min_wrinkle_margin, pb->s = r.s_min_margin;
     pb->P = P;
     pb->held = S->held.sol.P;
     pb->x = log(P);
@@ -342,13 +260,14 @@ int canopy_critical(canopy_solver *S, double P_from, double P_to, canopy_critica
 int canopy_wrinkle_margin(canopy_solver *S, double *margin, double *s)
 {
     if (S->model.set.method == METHOD_MARCH)
-        return set_error(
-            S->errmsg, CANOPY_EUNSUPPORTED,
-            "the refined wrinkle margin needs solver.method = auto, single or multiple");
+        return set_error(S->errmsg, CANOPY_EUNSUPPORTED,
+                         "the wrinkle margin needs solver.method = auto, single or multiple");
     if (!S->held.have_solution) return set_error(S->errmsg, CANOPY_EINVAL, "no converged solution");
     canopy_result r;
     memset(&r, 0, sizeof r);
     int st = solution_results(S, &r);
     if (st != CANOPY_SUCCESS) return st;
-    return refined_margin(S, r.min_wrinkle_margin, r.s_min_margin, margin, s);
+    unscale_result(S, &r);
+    *margin = r.min_wrinkle_margin, *s = r.s_min_margin;
+    return CANOPY_SUCCESS;
 }
