@@ -28,12 +28,13 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
                 double *tangent, int *iters, char *err);
 /* Every evaluation of the shooting equations from the skirt records its
    samples at the result points (solution_points(S, n) with n =
-   shoot_record_points: RESULT_POINTS, or WARM_POINTS in a warm solve), the
-   zone interfaces and the rows of SEG_EXTREMA (meridian.h). If the last one
-   was at exactly sol (layout, unknowns, load) with the solver's present
-   tolerances and pressure shape, replays them into fn (in the order of
-   integration, until fn returns nonzero; the SEG_EXTREMA rows, flagged
-   ROW_EXTREMUM, only with extrema set), puts
+   shoot_record_points: RESULT_POINTS, or in a warm solve WARM_POINTS, which
+   move_record doubles while its quadrature needs more), the zone interfaces
+   and the rows of SEG_EXTREMA (meridian.h). If the last one was at exactly
+   sol (layout, unknowns, load) with the solver's present tolerances and
+   pressure shape, replays them into fn (in the order of integration, until
+   fn returns nonzero; then, with extrema set, the SEG_EXTREMA rows, flagged
+   ROW_EXTREMUM), puts
    the end state in yend (may be NULL) and returns 1; else returns 0. The
    trajectory solution_sample integrates (but for zbar, which restarts at 0
    in each segment and enters the error control): it spares results.c one
