@@ -211,11 +211,12 @@ static double margin_slope(const point_values *pv, const double *y)
 
 /* The roots ROOT_MAX_*: the derivatives of the maximised quantities along the
    direction of integration, which fall through zero at a maximum (N_theta is
-   N_cr, a constant, in a wrinkled zone). */
+   N_cr, a constant, in a wrinkled zone); 1 without SEG_EXTREMA or without
+   the pointwise values pv. */
 static void maxima_roots(const meridian *m, const point_values *pv, const double *y, double *g)
 {
     double dNs, dlt;
-    if (!m->extrema || trajectory_slopes(pv, y, &dNs, &dlt) != 0) {
+    if (!m->extrema || !pv || trajectory_slopes(pv, y, &dNs, &dlt) != 0) {
         for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
             g[i] = 1.0;
         return;
@@ -257,8 +258,7 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
         g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
         g[ROOT_STRETCH] = -1.0;
         g[ROOT_EXTREMUM] = 1.0;
-        for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
-            g[i] = 1.0;
+        maxima_roots(m, NULL, y, g);
         return 0;
     }
     g[ROOT_ZONE] = pv.margin;

@@ -60,9 +60,9 @@ int solution_descending(const solution *sol);
    canopy_verify's do after a cold start. A warm solve (a sweep's load
    steps) records WARM_POINTS: its results need none (their maxima and the
    margin's minimum are rows of their own, SEG_EXTREMA in meridian.h), only
-   the first-order move of a record (shooting.c, move_record) a grid, and
-   on 200 intervals that takes as many integrations as on 500 (the 100-load
-   sweep 0.05 ... 2.5: 215 against 209) at 40 % fewer output points. */
+   the first-order move of a record (shooting.c, move_record) a grid, which
+   doubles it while its quadrature needs more: the 100-load sweep 0.05 ...
+   2.5 takes the same 209 integrations on 200 intervals as on 500. */
 #define RESULT_POINTS 501
 #define WARM_POINTS 201
 /* n >= 2 uniform points on [0, S] (malloc'd), or NULL. */
