@@ -39,7 +39,6 @@
 #include <nvector/nvector_serial.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
-#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -228,12 +227,6 @@ static void maxima_roots(const meridian *m, const point_values *pv, const double
     g[ROOT_MAX_LS] = d * (pv->dls[0] * dNs + pv->dls[1] * dlt);
     g[ROOT_MAX_LT] = d * dlt;
     g[ROOT_MAX_RB] = -d * pv->ls * cos(y[Y_PHB]);
-    /* The slopes are differences of nearly equal terms near a maximum, which
-       can round to exactly 0 at the root and at CVODE's check a rounding
-       step past it, which CVODE rejects ("root found at and very near t"): a
-       zero counts as just past the maximum. */
-    for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
-        if (g[i] == 0.0) g[i] = -DBL_MIN;
 }
 
 double meridian_margin_slope(const meridian *m, double s, const double *y, int zone)
@@ -500,6 +493,7 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     m->nshots++;
     m->fail = FAIL_NONE;
     int nevents = 0, stop = 0;
+    double s_root = NAN, y_root[NYS]; /* the last root returned without a restart */
     size_t k = 0;
     double s = sa, dir = sb >= sa ? 1.0 : -1.0; /* CVODE integrates either way */
     m->extrema = (flags & SEG_EXTREMA) && fn, m->dir = dir;
@@ -520,6 +514,20 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         }
         int flag = CVode(cv, sb, yv, &s, CV_ONE_STEP);
         y = N_VGetArrayPointer(yv);
+        if (flag == CV_ILL_INPUT && !isnan(s_root)) {
+            /* CVODE rejects a root function that is exactly zero at the root
+               it returned and a rounding step past it ("root found at and
+               very near t"), as a difference of nearly equal terms can be at
+               an extremum (of the margin, or a maximum of SEG_EXTREMA): the
+               integration restarts at the root */
+            memcpy(y, y_root, (size_t)ny * sizeof *y);
+            s = s_root, s_root = NAN;
+            accumulate(m);
+            if (CVodeReInit(cv, s, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
+                return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", s);
+            continue;
+        }
+        s_root = NAN;
         if (flag < 0) {
             broke(m, FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
@@ -554,6 +562,8 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         if (m->extrema && flag == CV_ROOT_RETURN && !interface &&
             fn(user, s, y, m->zone | ROW_EXTREMUM))
             break;
+        if (flag == CV_ROOT_RETURN && !interface)
+            s_root = s, memcpy(y_root, y, (size_t)ny * sizeof *y);
         if (interface) {
             if (++nevents > m->set->max_events) {
                 broke(m, FAIL_OTHER, s, y);
