@@ -264,12 +264,17 @@ static int adapt(canopy_solver *S, int may_merge, int split)
         solution_free(&tp);
     if (want == 1) {
         /* back to one segment only if it reproduces the root well conditioned */
+        const int had = h->have_prev_tangent && h->prev.nseg > 0;
+        const double dl = had ? h->prev_tangent[0] : 0.0, dp = had ? h->prev_tangent[1] : 0.0;
         int r = solve_and_hold_if(S, &t, step_iterations(S), SENS_SINGLE);
         if (r >= 0 && tp.nseg == 1) {
-            /* the previous root on one segment keeps the predictor curved */
+            /* the previous root on one segment keeps the predictor curved,
+               and cubic with its tangent: one segment's unknowns
+               (lambda_theta0, p) lead every layout's */
             solution_free(&h->prev);
             h->prev = tp;
-            h->have_prev_tangent = 0;
+            h->prev_tangent[0] = dl, h->prev_tangent[1] = dp;
+            h->have_prev_tangent = had;
             tp.s = tp.u = NULL;
         }
         solution_free(&tp);
