@@ -313,9 +313,10 @@ typedef struct {
    tighter than solver.rtol (at most 1e-13), and compares the end state with
    the profile's; neighbouring intervals over which the linearised equations
    grow by a factor e^G <= e are integrated as one span, and a span that does
-   not agree to e^-G of a tenth of the bound is checked interval by interval; an
-   interval with a mismatch above a tenth of the bound is checked again on a
-   profile 100 times finer (boundary layers). Intervals
+   not agree to e^-G of a tenth of the bound is checked as its two halves,
+   each in the same way, down to single intervals; an interval with a
+   mismatch above a tenth of the bound is checked again on a profile 100
+   times finer (boundary layers). Intervals
    ending at an apex (r = 0) are skipped. *defect
    receives the largest relative mismatch of any interval and component, or
    of the end conditions (see canopy_verify_info); a sound solution has

@@ -259,15 +259,45 @@ static int check_interval(vctx *c, const canopy_profile *p, size_t i, canopy_ver
     return CANOPY_SUCCESS;
 }
 
+/* Checks the span [s_i, s_j] of growth G into info and the sum of J. A
+   mismatch made inside the span reaches its end damped by at most exp(-G),
+   so a span within c->refine_above exp(-G) holds all of its intervals within
+   c->refine_above; a span that is not is checked as its two halves (by
+   growth), each in the same way, down to single intervals
+   (check_interval). */
+static int check_span(vctx *c, const canopy_profile *p, size_t i, size_t j, double G,
+                      canopy_verify_info *info, double *sum)
+{
+    if (j == i + 1) return check_interval(c, p, i, info, sum);
+    char why[ERRMSG_LEN];
+    double d, Jpart, rr = c->rr, rpsi = c->rpsi;
+    int comp, st = interval(c, p, i, j, info->pressure, &d, &comp, &Jpart, why);
+    if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
+        snprintf(info->message, sizeof info->message, "%.250s", why);
+        return st;
+    }
+    info->intervals++;
+    if (st == CANOPY_SUCCESS && d <= c->refine_above * exp(-G)) {
+        *sum += Jpart;
+        if (!(d <= info->ode_defect))
+            info->ode_defect = d, info->s = p->s[i], info->component = comp;
+        return CANOPY_SUCCESS;
+    }
+    c->rr = rr, c->rpsi = rpsi; /* the fit takes the halves instead */
+    size_t m = i + 1;
+    double Ga = growth(c, p, i);
+    while (m + 1 < j && Ga + growth(c, p, m) <= 0.5 * G)
+        Ga += growth(c, p, m++);
+    st = check_span(c, p, i, m, Ga, info, sum);
+    return st == CANOPY_SUCCESS ? check_span(c, p, m, j, fmax(G - Ga, 0.0), info, sum) : st;
+}
+
 /* Re-integrates the profile with pressure info->pressure and records the
    largest mismatch in info. Consecutive intervals are taken together as
-   one span while the growth over it stays below SPAN_GROWTH: a mismatch
-   made inside the span reaches its end damped by at most exp(-G), G the
-   span's growth, so that a span within c->refine_above exp(-G) holds all of its
-   intervals within c->refine_above; a span that does not is checked
-   interval by interval (check_interval). With J (not NULL), also integrates
-   the pressure force: J receives the sum of the spans' J, the intervals not
-   integrated (the apex) contributing their share of the quadrature. */
+   one span while the growth over it stays below SPAN_GROWTH (check_span).
+   With J (not NULL), also integrates the pressure force: J receives the sum
+   of the spans' J, the intervals not integrated (the apex) contributing
+   their share of the quadrature. */
 static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, double *J)
 {
     size_t n = p->count;
@@ -295,28 +325,9 @@ static int pass(vctx *c, const canopy_profile *p, canopy_verify_info *info, doub
             if (!(G + gj <= SPAN_GROWTH)) break;
             G += gj, j++;
         }
-        if (j > i + 1) {
-            char why[ERRMSG_LEN];
-            double d, Jpart, rr = c->rr, rpsi = c->rpsi;
-            int comp, st = interval(c, p, i, j, info->pressure, &d, &comp, &Jpart, why);
-            if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
-                snprintf(info->message, sizeof info->message, "%.250s", why);
-                return st;
-            }
-            info->intervals++;
-            if (st == CANOPY_SUCCESS && d <= c->refine_above * exp(-G)) {
-                sum += Jpart;
-                if (!(d <= info->ode_defect))
-                    info->ode_defect = d, info->s = p->s[i], info->component = comp;
-                i = j;
-                continue;
-            }
-            c->rr = rr, c->rpsi = rpsi; /* the fit takes the intervals instead */
-        }
-        for (; i < j; i++) {
-            int st = check_interval(c, p, i, info, &sum);
-            if (st != CANOPY_SUCCESS) return st;
-        }
+        int st = check_span(c, p, i, j, G, info, &sum);
+        if (st != CANOPY_SUCCESS) return st;
+        i = j;
     }
     if (J) *J = sum;
     return CANOPY_SUCCESS;
