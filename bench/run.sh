@@ -16,12 +16,6 @@
 # canopy is built a second time in build-sundials-opt against it, and a
 # table compares both builds (100-load sweep, cold P = 0.01 and 1).
 #
-# Every timed run is pinned with taskset to one CPU, the last one (BENCH_CPU=K
-# chooses another, BENCH_CPU= none): on the 2-core VM of docs/performance.md
-# CPU 0 takes the interrupts and ran canopy 1.47 times slower than CPU 1 (the
-# 100-load sweep, best of 10: 70.6 against 48.2 ms), so unpinned medians
-# depend on where each process lands. canopy and the peer run on the same CPU.
-#
 # usage: bench/run.sh [BUILD_DIR] [--quick] [--sundials PREFIX]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -45,24 +39,20 @@ while [ $# -gt 0 ]; do
         ;;
     esac
 done
-cpu=${BENCH_CPU-$(($(nproc) - 1))}
-pin=()
-if [ -n "$cpu" ] && command -v taskset >/dev/null; then pin=(taskset -c "$cpu"); fi
 cmake -S . -B "$build" >/dev/null
 cmake --build "$build" -j2 --target work_precision >/dev/null
 mkdir -p out/data out/figures docs
-"${pin[@]+"${pin[@]}"}" "$build/bench/work_precision" --scenes examples/scenes --out docs/performance.md \
+"$build/bench/work_precision" --scenes examples/scenes --out docs/performance.md \
     --data out/data/work_precision.dat ${wp_args[@]+"${wp_args[@]}"}
 
 # canopy against scipy's solve_bvp (issue #13 goal 3).
 rm -f out/data/work_precision_peer.dat
-"${pin[@]+"${pin[@]}"}" "$build/bench/work_precision" --scenes examples/scenes \
-    --cases out/data/cases_canopy.dat
+"$build/bench/work_precision" --scenes examples/scenes --cases out/data/cases_canopy.dat
 if /usr/bin/python3 -c 'import scipy.integrate' 2>/dev/null; then
     echo "== canopy against solve_bvp" >&2
     peer_tols=1e-3,1e-4,1e-5,1e-6,1e-7,1e-8
     [ "$quick" = 1 ] && peer_tols=1e-3,1e-5,1e-7
-    "${pin[@]+"${pin[@]}"}" /usr/bin/python3 bench/peers/solve_bvp.py examples/scenes/parabolic_hole.ini \
+    /usr/bin/python3 bench/peers/solve_bvp.py examples/scenes/parabolic_hole.ini \
         --tols "$peer_tols" >out/data/cases_solve_bvp.dat 2>out/data/cases_solve_bvp.log
     /usr/bin/python3 bench/peers/compare.py out/data/cases_canopy.dat \
         out/data/cases_solve_bvp.dat --md out/data/solve_bvp.md \
@@ -85,9 +75,8 @@ fi
             -DCMAKE_BUILD_TYPE="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")" \
             >/dev/null
         cmake --build build-sundials-opt -j2 --target work_precision >/dev/null
-        "${pin[@]+"${pin[@]}"}" "$build/bench/work_precision" --scenes examples/scenes \
-            --build-times >out/data/times_debian.txt
-        "${pin[@]+"${pin[@]}"}" build-sundials-opt/bench/work_precision --scenes examples/scenes --build-times \
+        "$build/bench/work_precision" --scenes examples/scenes --build-times >out/data/times_debian.txt
+        build-sundials-opt/bench/work_precision --scenes examples/scenes --build-times \
             >out/data/times_opt.txt
         echo "Debian's packaged SUNDIALS 6.4.1 (built without optimisation: its debian/rules"
         echo "passes -DCMAKE_C_FLAGS=-fcommon, which replaces dpkg's -O2) against the same source"
@@ -114,8 +103,7 @@ fi
 cmake --build "$build" -j2 --target canopy_cli >/dev/null
 peer_md=out/data/solve_bvp.md
 [ -s out/data/work_precision_peer.dat ] || peer_md=
-"${pin[@]+"${pin[@]}"}" python3 bench/goals.py "$build/canopy" out/data/cases_canopy.dat \
-    --report docs/performance.md \
+python3 bench/goals.py "$build/canopy" out/data/cases_canopy.dat --report docs/performance.md \
     ${peer_md:+--peer "$peer_md"} >out/data/goals.md
 cat out/data/goals.md >>docs/performance.md
 
@@ -126,7 +114,7 @@ fi
 # appended to the report.
 if command -v perf >/dev/null; then
     tmp=$(mktemp -d)
-    if "${pin[@]+"${pin[@]}"}" perf record -q -o "$tmp/perf.data" -F 2000 -g \
+    if perf record -q -o "$tmp/perf.data" -F 2000 -g \
         "$build/bench/work_precision" --scenes examples/scenes --profile-loop 200 2>/dev/null; then
         {
             echo "## Profile of the CVODE route"
@@ -153,7 +141,7 @@ fi
 nrandom=500
 if [ "$quick" = 1 ]; then nrandom=100; fi
 cmake --build "$build" -j2 --target random_scenes >/dev/null
-"${pin[@]+"${pin[@]}"}" "$build/bench/random_scenes" "$nrandom" --data tests/data --quiet \
+"$build/bench/random_scenes" "$nrandom" --data tests/data --quiet \
     --markdown out/data/random_scenes.md >out/data/random_scenes.txt
 awk -v body=out/data/random_scenes.md '
     /<!-- random-scenes:begin -->/ { print; while ((getline line < body) > 0) print line; skip = 1; next }
