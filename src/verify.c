@@ -155,6 +155,7 @@ typedef struct {
     const double *g;      /* quadrature samples of J on the coarse profile */
     int fit;              /* accumulate the least-squares correction of p0 */
     double rr, rpsi;      /* sum psi^2 and sum mismatch * psi (scaled) */
+    char why[ERRMSG_LEN]; /* check_span's (not on its stack: it recurses) */
 } vctx;
 
 /* Integrates the span [s_i, s_j] of profile p from its state at s_i with
@@ -269,11 +270,10 @@ static int check_span(vctx *c, const canopy_profile *p, size_t i, size_t j, doub
                       canopy_verify_info *info, double *sum)
 {
     if (j == i + 1) return check_interval(c, p, i, info, sum);
-    char why[ERRMSG_LEN];
     double d, Jpart, rr = c->rr, rpsi = c->rpsi;
-    int comp, st = interval(c, p, i, j, info->pressure, &d, &comp, &Jpart, why);
+    int comp, st = interval(c, p, i, j, info->pressure, &d, &comp, &Jpart, c->why);
     if (st == CANOPY_ENOMEM || st == CANOPY_ESUNDIALS) {
-        snprintf(info->message, sizeof info->message, "%.250s", why);
+        snprintf(info->message, sizeof info->message, "%.250s", c->why);
         return st;
     }
     info->intervals++;
@@ -380,7 +380,8 @@ static int check(canopy_solver *S, const canopy_profile *p, size_t n_req, canopy
               g,
               0,
               0.0,
-              0.0};
+              0.0,
+              ""};
     if (pr->dist == PRES_UNIFORM) {
         J = 0.5 * (p->rbar[0] * p->rbar[0] - p->rbar[e] * p->rbar[e]);
         info->pressure = (info->load - R) / (2.0 * M_PI * J);
