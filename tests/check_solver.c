@@ -437,6 +437,14 @@ static double eq30_reaction(double P, double pt, double lt0)
     return P - M_PI * pt * (r0 * r0 * lt0 * lt0 - rE * rE);
 }
 
+/* canopy_reaction at the trial pressure pt converges and obeys eq. (30). */
+static void reaction_obeys_eq30(canopy_solver *s, double P, double pt, double *lt, double *R)
+{
+    ck_assert_msg(canopy_reaction(s, P, pt, lt, R) == CANOPY_SUCCESS, "p~ = %.6g: %s", pt,
+                  canopy_solver_errmsg(s));
+    ck_assert_close(*R, eq30_reaction(P, pt, *lt), 0, 1e-6 * P);
+}
+
 /* R is nearly linear in p~, as (33) explains, and vanishes at the solved
    pressure. */
 START_TEST(reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure)
@@ -447,11 +455,8 @@ START_TEST(reaction_should_obey_eq_30_and_vanish_at_the_solved_pressure)
     canopy_result r;
     solve(s, P, &r);
     double lt[3], R[3], pt[3] = {0.8 * r.pressure, r.pressure, 1.2 * r.pressure};
-    for (int k = 0; k < 3; k++) {
-        ck_assert_msg(canopy_reaction(s, P, pt[k], &lt[k], &R[k]) == CANOPY_SUCCESS, "%s",
-                      canopy_solver_errmsg(s));
-        ck_assert_close(R[k], eq30_reaction(P, pt[k], lt[k]), 0, 1e-6 * P);
-    }
+    for (int k = 0; k < 3; k++)
+        reaction_obeys_eq30(s, P, pt[k], &lt[k], &R[k]);
     ck_assert_close(R[1] / P, 0.0, 0, 1e-6);
     ck_assert_close(lt[1], r.lambda_theta0, 1e-7, 0);
     double slope1 = (R[1] - R[0]) / (pt[1] - pt[0]), slope2 = (R[2] - R[1]) / (pt[2] - pt[1]);
@@ -479,10 +484,8 @@ START_TEST(reaction_should_converge_where_the_ring_residual_is_sensitive)
     for (int k = 3; k < 14; k++)
         f[k] = 1.62 + 0.005 * (k - 3);
     for (int k = 0; k < 14; k++) {
-        double lt, R, pt = f[k] * r.pressure;
-        ck_assert_msg(canopy_reaction(s, P, pt, &lt, &R) == CANOPY_SUCCESS, "p~ = %.6g: %s", pt,
-                      canopy_solver_errmsg(s));
-        ck_assert_close(R, eq30_reaction(P, pt, lt), 0, 1e-6 * P);
+        double lt, R;
+        reaction_obeys_eq30(s, P, f[k] * r.pressure, &lt, &R);
     }
     canopy_solver_free(s);
     canopy_scene_free(sc);
