@@ -75,8 +75,13 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
 /* Continuations from anchors tried before the cold start gives up. */
 #define ANCHOR_CONTINUATIONS 3
 /* Steps of one bracketing shot: a trajectory that needs many more than a
-   solution does is a failed one. */
+   solution does is a failed one. At most BRACKET_MAX_STEPS, and once the
+   scan has seen trajectories that reach E, at most BRACKET_STEP_FACTOR times
+   the most steps one of them took at the same tolerances (those that break
+   down wander, as a rule, until the limit stops them: on random scenes
+   8-20 % of all steps were theirs). */
 #define BRACKET_MAX_STEPS 5000L
+#define BRACKET_STEP_FACTOR 8
 /* Sensitivity |d(lambda_theta(E) - 1)/d log u| of single shooting above
    which the layout gets more segments, and below which many segments hand
    back to one (hysteresis: a hand-back that fails on the next step costs a
@@ -310,21 +315,40 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
     return P / (M_PI * (rb0 * rb0 - rE * rE) * shoot_mean_shape(S));
 }
 
-/* The ring residual lambda_theta(E) - 1 at pressure p0 (0: on the curve of
-   zero reaction). Most trajectories away from the root break down before E
-   (formulation.md section 3): one that collapses (reaches the axis, or ends
-   with lambda_theta < 1 where it breaks down) counts as -1, one that flares
-   out (lambda_theta > 1 there) as +1, which keeps the residual increasing in
-   lt0 (the monotonicity of Section 3.2). */
-static double ring_residual(canopy_solver *S, double P, double p0, double lt0, int *broken)
+/* A scan of the ring residual at load P and pressure p0 (0: on the curve of
+   zero reaction): the steps allowed to one shot (see BRACKET_MAX_STEPS) and
+   the most a trajectory that reached E took. */
+typedef struct {
+    canopy_solver *S;
+    double P, p0;
+    long limit, most;
+} scan;
+
+/* The ring residual lambda_theta(E) - 1 at lt0 on the scan. Most
+   trajectories away from the root break down before E (formulation.md
+   section 3): one that collapses (reaches the axis, or ends with
+   lambda_theta < 1 where it breaks down) counts as -1, one that flares out
+   (lambda_theta > 1 there) as +1, which keeps the residual increasing in lt0
+   (the monotonicity of Section 3.2). */
+static double ring_residual(scan *sc, double lt0, int *broken)
 {
+    canopy_solver *S = sc->S;
     double y0[NY], yE[NY], sf, r;
+    long nrhs, before, after, nshots;
     *broken = 1;
-    if (skirt_state(S, P, lt0, y0, NULL) != 0) return -1.0;
-    int st = meridian_segment(S->model.mer, p0 > 0.0 ? p0 : ring_pressure(S, P, lt0), 0.0,
-                              S->model.geo.S, y0, yE, 0, NULL, 0, NULL, NULL, S->shot_err);
+    if (skirt_state(S, sc->P, lt0, y0, NULL) != 0) return -1.0;
+    S->model.set.max_steps = sc->most > 0 && BRACKET_STEP_FACTOR * sc->most < sc->limit
+                                 ? BRACKET_STEP_FACTOR * sc->most
+                                 : sc->limit;
+    meridian_stats(S->model.mer, &nrhs, &before, &nshots);
+    int st = meridian_segment(S->model.mer, sc->p0 > 0.0 ? sc->p0 : ring_pressure(S, sc->P, lt0),
+                              0.0, S->model.geo.S, y0, yE, 0, NULL, 0, NULL, NULL, S->shot_err);
     *broken = st != CANOPY_SUCCESS;
-    if (st == CANOPY_SUCCESS) return yE[Y_RB] / S->model.geo.rE - 1.0;
+    if (st == CANOPY_SUCCESS) {
+        meridian_stats(S->model.mer, &nrhs, &after, &nshots);
+        if (after - before > sc->most) sc->most = after - before;
+        return yE[Y_RB] / S->model.geo.rE - 1.0;
+    }
     if (meridian_failure(S->model.mer, &sf, yE) != FAIL_OTHER) return -1.0;
     geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, sf), NULL, &r, NULL, NULL, NULL,
                   NULL);
@@ -334,17 +358,17 @@ static double ring_residual(canopy_solver *S, double P, double p0, double lt0, i
 /* bracket's request to start again at the solver's tolerances */
 #define BRACKET_AGAIN 1
 
-static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0, double *slope);
+static int bracket(scan *sc, int loose, double *lt0, double *slope);
 
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
-    long steps = S->model.set.max_steps;
-    if (S->model.set.max_steps > BRACKET_MAX_STEPS) S->model.set.max_steps = BRACKET_MAX_STEPS;
+    const long steps = S->model.set.max_steps;
+    scan sc = {S, P, p0, steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS, 0};
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
     int loose = rtol < BRACKET_RTOL && meridian_set_tolerances(S->model.mer, BRACKET_RTOL,
                                                                atol * BRACKET_RTOL / rtol) == 0;
-    int st = bracket(S, P, p0, loose, lt0, slope);
-    if (st == BRACKET_AGAIN) st = bracket(S, P, p0, 0, lt0, slope);
+    int st = bracket(&sc, loose, lt0, slope);
+    if (st == BRACKET_AGAIN) sc.most = 0, st = bracket(&sc, 0, lt0, slope);
     if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
         st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     S->model.set.max_steps = steps;
@@ -379,11 +403,11 @@ static int brackets(const sample *a, const sample *b)
    (where the trajectories stop breaking down) or contains a sign change
    between genuine ones: bisection until both ends are genuine (2), or the
    bracket is RESOLVE_WIDTH narrow with an end still broken (1: a jump). */
-static int resolve(canopy_solver *S, double P, double p0, sample *a, sample *b)
+static int resolve(scan *sc, sample *a, sample *b)
 {
     while (b->x - a->x > RESOLVE_WIDTH * b->x) {
         sample m = {0.5 * (a->x + b->x), 0.0, 0};
-        m.f = ring_residual(S, P, p0, m.x, &m.broken);
+        m.f = ring_residual(sc, m.x, &m.broken);
         if (brackets(a, &m))
             *b = m;
         else
@@ -410,21 +434,23 @@ static double linear(const sample *a)
 /* The bracket [lo, hi] (f(lo) < 0 < f(hi) after flip, slope sl across it)
    at the solver's tolerances (see BRACKET_RTOL): an end whose residual may
    be off by its sign is evaluated again. 0 if it still brackets the root. */
-static int tighten(canopy_solver *S, double P, double p0, int flip, double sl, sample *lo,
-                   sample *hi)
+static int tighten(scan *sc, int flip, double sl, sample *lo, sample *hi)
 {
+    const canopy_solver *S = sc->S;
     if (meridian_set_tolerances(S->model.mer, S->model.set.rtol, S->model.set.atol) != 0) return -1;
+    sc->most = 0; /* the steps at the new tolerances are learnt anew */
     for (int k = 0; k < 2; k++) {
         sample *a = k == 0 ? lo : hi;
         if (fabs(a->f) > 2.0 * fabs(sl) * BRACKET_RTOL) continue;
-        a->f = ring_residual(S, P, p0, a->x, &a->broken);
+        a->f = ring_residual(sc, a->x, &a->broken);
         a->f = flip ? -linear(a) : linear(a);
     }
     return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
 }
 
-static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0, double *slope)
+static int bracket(scan *sc, int loose, double *lt0, double *slope)
 {
+    canopy_solver *S = sc->S;
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
        there points to, by steps growing to BRACKET_STEP_MAX, until a sign
        change between two genuine trajectories; failing that, the first sign
@@ -439,7 +465,7 @@ static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0
                          S->model.L * S->units.len, S->model.geo.rE * S->units.len);
     const double x0 = fmin(fmax(1.0, 1.01 * lt_min), 0.99 * lt_max);
     sample c = {x0, 0.0, 0}, up, down, best[2] = {{0}}, fallback[2] = {{0}};
-    c.f = ring_residual(S, P, p0, x0, &c.broken);
+    c.f = ring_residual(sc, x0, &c.broken);
     up = down = c;
     int found = 0, have_fallback = 0, up_done = 0, down_done = 0;
     /* the side the sign at x0 points to first (the residual increases with
@@ -453,11 +479,11 @@ static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0
             n.x = go_up ? fmin(last->x + d, lt_max) : fmax(last->x - d, lt_min);
             if (go_up && n.x >= lt_max) up_done = 1;
             if (!go_up && n.x <= lt_min) down_done = 1;
-            n.f = ring_residual(S, P, p0, n.x, &n.broken);
+            n.f = ring_residual(sc, n.x, &n.broken);
             const sample *lo = go_up ? last : &n, *hi = go_up ? &n : last;
             int kind = brackets(lo, hi);
             sample a = *lo, b = *hi;
-            if (kind == 1) kind = resolve(S, P, p0, &a, &b);
+            if (kind == 1) kind = resolve(sc, &a, &b);
             if (kind == 2) {
                 best[0] = a, best[1] = b, found = 1;
             } else if (kind == 1 && !have_fallback) {
@@ -501,7 +527,7 @@ static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0
         else
             bisected = 0;
         sample m = {mid, 0.0, 0};
-        m.f = ring_residual(S, P, p0, mid, &m.broken);
+        m.f = ring_residual(sc, mid, &m.broken);
         double fm = flip ? -linear(&m) : linear(&m);
         bx = m.broken;
         /* the loose tolerance is trusted while the slope across the bracket
@@ -512,7 +538,7 @@ static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0
         /* a cold start that single shooting cannot resolve (cold_at): the
            slope across a bracket between genuine trajectories is already
            too steep */
-        if (p0 == 0.0 && !blo && !bhi && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
+        if (sc->p0 == 0.0 && !blo && !bhi && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
         if (fm < 0.0)
             lo = mid, flo = fm, blo = bx;
         else
@@ -528,8 +554,7 @@ static int bracket(canopy_solver *S, double P, double p0, int loose, double *lt0
             /* on at the solver's tolerances, from this bracket or anew */
             sample a = {lo, flo, 0}, e = {hi, fhi, 0};
             loose = 0;
-            if (tighten(S, P, p0, flip, (fhi - flo) / (hi - lo) * hi, &a, &e) != 0)
-                return BRACKET_AGAIN;
+            if (tighten(sc, flip, (fhi - flo) / (hi - lo) * hi, &a, &e) != 0) return BRACKET_AGAIN;
             flo = a.f, fhi = e.f, blo = a.broken, bhi = e.broken;
             na = a, nb = e, nd = (sample){0};
             if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
