@@ -21,17 +21,18 @@
  * Cold start, scale-free and without a fixed anchor: the ring residual
  * lambda_theta(E) - 1 on the curve of zero reaction is scanned in
  * lambda_theta0 by small steps outwards from 1 (wide steps jump over the
- * narrow windows in which it changes sign) for a sign change between two
- * genuine trajectories (a sign change next to a broken one is bisected
- * until it is one, or shown to be a jump), refined by Brent's method on
- * log(rbar_E / r_E), then Newton. Where single shooting cannot resolve the
- * ring condition at the target (its sensitivity times the rounding error
- * comes within COLD_MARGIN of the stall tolerance), or its root fails the
- * a-posteriori check (solver.c), an anchor load where it can is sought just
- * above the target, then among loads of the order of the scene's own unit
- * E L, then just below; the continuation goes from there. A pressure table
- * that defeats all of this is reached by a homotopy from uniform pressure,
- * where the curve of zero reaction is exact.
+ * narrow windows in which it changes sign; longer ones where the secant
+ * through the last two samples predicts the sign change further away) for a
+ * sign change between two genuine trajectories (a sign change next to a
+ * broken one is bisected until it is one, or shown to be a jump), refined by
+ * Brent's method on log(rbar_E / r_E), then Newton. Where single shooting
+ * cannot resolve the ring condition at the target (its sensitivity times the
+ * rounding error comes within COLD_MARGIN of the stall tolerance), or its
+ * root fails the a-posteriori check (solver.c), an anchor load where it can
+ * is sought just above the target, then among loads of the order of the
+ * scene's own unit E L, then just below; the continuation goes from there.
+ * A pressure table that defeats all of this is reached by a homotopy from
+ * uniform pressure, where the curve of zero reaction is exact.
  */
 #include "continuation.h"
 #include "bc.h"
@@ -60,6 +61,11 @@
    tolerances and the bracket goes on there. At P >= 0.4 the loose shots
    take 40 % fewer steps (a cold solve 30 % fewer). */
 #define BRACKET_RTOL 1e-6
+/* The scan steps at least SCAN_AHEAD of the way to where the secant through
+   its last two samples predicts the sign change (see ahead), at most
+   SCAN_LEAP times the step it would take otherwise. */
+#define SCAN_AHEAD 0.5
+#define SCAN_LEAP 4.0
 /* Width (relative) below which a sign change next to a broken trajectory
    counts as a jump of the ring residual. */
 #define RESOLVE_WIDTH 1e-4
@@ -329,13 +335,15 @@ typedef struct {
    section 3): one that collapses (reaches the axis, or ends with
    lambda_theta < 1 where it breaks down) counts as -1, one that flares out
    (lambda_theta > 1 there) as +1, which keeps the residual increasing in lt0
-   (the monotonicity of Section 3.2). */
-static double ring_residual(scan *sc, double lt0, int *broken)
+   (the monotonicity of Section 3.2). *reach is where one that reached the
+   axis did so (s / S - 1 < 0, nearer 0 the nearer lt0 is to the
+   trajectories that reach E), else NAN. */
+static double ring_residual(scan *sc, double lt0, int *broken, double *reach)
 {
     canopy_solver *S = sc->S;
     double y0[NY], yE[NY], sf, r;
     long nrhs, before, after, nshots;
-    *broken = 1;
+    *broken = 1, *reach = NAN;
     if (skirt_state(S, sc->P, lt0, y0, NULL) != 0) return -1.0;
     S->model.set.max_steps = sc->most > 0 && BRACKET_STEP_FACTOR * sc->most < sc->limit
                                  ? BRACKET_STEP_FACTOR * sc->most
@@ -349,7 +357,9 @@ static double ring_residual(scan *sc, double lt0, int *broken)
         if (after - before > sc->most) sc->most = after - before;
         return yE[Y_RB] / S->model.geo.rE - 1.0;
     }
-    if (meridian_failure(S->model.mer, &sf, yE) != FAIL_OTHER) return -1.0;
+    int kind = meridian_failure(S->model.mer, &sf, yE);
+    if (kind == FAIL_AXIS) *reach = sf / S->model.geo.S - 1.0;
+    if (kind != FAIL_OTHER) return -1.0;
     geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, sf), NULL, &r, NULL, NULL, NULL,
                   NULL);
     return yE[Y_RB] > r ? 1.0 : -1.0;
@@ -385,11 +395,18 @@ static int unresolvable(const canopy_solver *S, double slope)
     return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->model.set.stall_ftol;
 }
 
-/* A sample of the ring residual on the scan of bracket. */
+/* A sample of the ring residual on the scan of bracket (reach: see
+   ring_residual). */
 typedef struct {
     double x, f;
     int broken;
+    double reach;
 } sample;
+
+static void evaluate(scan *sc, sample *a)
+{
+    a->f = ring_residual(sc, a->x, &a->broken, &a->reach);
+}
 
 /* Whether a and b (a.x < b.x) bracket a root; 2 if both are genuine
    trajectories, 1 if one broke down (the sign change may be a jump). */
@@ -406,8 +423,8 @@ static int brackets(const sample *a, const sample *b)
 static int resolve(scan *sc, sample *a, sample *b)
 {
     while (b->x - a->x > RESOLVE_WIDTH * b->x) {
-        sample m = {0.5 * (a->x + b->x), 0.0, 0};
-        m.f = ring_residual(sc, m.x, &m.broken);
+        sample m = {0.5 * (a->x + b->x), 0.0, 0, NAN};
+        evaluate(sc, &m);
         if (brackets(a, &m))
             *b = m;
         else
@@ -431,6 +448,24 @@ static double linear(const sample *a)
     return a->broken ? a->f : log1p(a->f);
 }
 
+/* How far the scan may be from a sign change, from its last two samples a
+   and b on one side: where the secant through them reaches zero, of
+   linear() while both are genuine trajectories (the root), of reach while
+   both reached the axis (where the trajectories begin to reach E); 0 if
+   they are of different kinds or the secant leads away. */
+static double ahead(const sample *a, const sample *b)
+{
+    double ga, gb;
+    if (!a->broken && !b->broken)
+        ga = linear(a), gb = linear(b);
+    else if (!isnan(a->reach) && !isnan(b->reach))
+        ga = a->reach, gb = b->reach;
+    else
+        return 0.0;
+    double dist = gb * (b->x - a->x) / (ga - gb);
+    return isfinite(dist) && gb * (gb - ga) < 0.0 ? fabs(dist) : 0.0;
+}
+
 /* The bracket [lo, hi] (f(lo) < 0 < f(hi) after flip, slope sl across it)
    at the solver's tolerances (see BRACKET_RTOL): an end whose residual may
    be off by its sign is evaluated again. 0 if it still brackets the root. */
@@ -442,7 +477,7 @@ static int tighten(scan *sc, int flip, double sl, sample *lo, sample *hi)
     for (int k = 0; k < 2; k++) {
         sample *a = k == 0 ? lo : hi;
         if (fabs(a->f) > 2.0 * fabs(sl) * BRACKET_RTOL) continue;
-        a->f = ring_residual(sc, a->x, &a->broken);
+        evaluate(sc, a);
         a->f = flip ? -linear(a) : linear(a);
     }
     return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
@@ -452,7 +487,8 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
 {
     canopy_solver *S = sc->S;
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
-       there points to, by steps growing to BRACKET_STEP_MAX, until a sign
+       there points to, by steps growing to BRACKET_STEP_MAX (or further, see
+       SCAN_AHEAD), until a sign
        change between two genuine trajectories; failing that, the first sign
        change that involves a broken one */
     /* on the curve of zero reaction rb0 > r_E (identity 1 with p > 0) */
@@ -464,8 +500,8 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
                          "(L = %g, vent radius %g)",
                          S->model.L * S->units.len, S->model.geo.rE * S->units.len);
     const double x0 = fmin(fmax(1.0, 1.01 * lt_min), 0.99 * lt_max);
-    sample c = {x0, 0.0, 0}, up, down, best[2] = {{0}}, fallback[2] = {{0}};
-    c.f = ring_residual(sc, x0, &c.broken);
+    sample c = {x0, 0.0, 0, NAN}, up, down, best[2] = {{0}}, fallback[2] = {{0}};
+    evaluate(sc, &c);
     up = down = c;
     int found = 0, have_fallback = 0, up_done = 0, down_done = 0;
     /* the side the sign at x0 points to first (the residual increases with
@@ -473,13 +509,15 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     int first_up = c.f < 0.0;
     for (int pass = 0; pass < 2 && !found; pass++) {
         int go_up = pass == 0 ? first_up : !first_up;
+        sample before = {NAN, 0.0, 1, NAN}; /* the sample before last on this side */
         for (double d = BRACKET_STEP; !found && !(go_up ? up_done : down_done);
              d = fmin(1.5 * d, BRACKET_STEP_MAX)) {
-            sample *last = go_up ? &up : &down, n;
-            n.x = go_up ? fmin(last->x + d, lt_max) : fmax(last->x - d, lt_min);
+            sample *last = go_up ? &up : &down, n = {0.0, 0.0, 0, NAN};
+            const double step = fmin(fmax(d, SCAN_AHEAD * ahead(&before, last)), SCAN_LEAP * d);
+            n.x = go_up ? fmin(last->x + step, lt_max) : fmax(last->x - step, lt_min);
             if (go_up && n.x >= lt_max) up_done = 1;
             if (!go_up && n.x <= lt_min) down_done = 1;
-            n.f = ring_residual(sc, n.x, &n.broken);
+            evaluate(sc, &n);
             const sample *lo = go_up ? last : &n, *hi = go_up ? &n : last;
             int kind = brackets(lo, hi);
             sample a = *lo, b = *hi;
@@ -489,7 +527,7 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
             } else if (kind == 1 && !have_fallback) {
                 fallback[0] = *lo, fallback[1] = *hi, have_fallback = 1;
             }
-            *last = n;
+            before = *last, *last = n;
         }
     }
     if (!found && !have_fallback)
@@ -509,7 +547,7 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
        the residual can have a knee, steep on one side, that interpolation
        creeps along) and while an end is broken. nb is the best point, na the
        other end of the bracket, nc and nd the previous nb's (Brent 1973). */
-    sample nb = {hi, fhi, bhi}, na = {lo, flo, blo}, nc, nd = {0};
+    sample nb = {hi, fhi, bhi, NAN}, na = {lo, flo, blo, NAN}, nc, nd = {0};
     if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
     nc = na;
     double mid = lo;
@@ -526,8 +564,8 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
             mid = 0.5 * (lo + hi), bisected = 1;
         else
             bisected = 0;
-        sample m = {mid, 0.0, 0};
-        m.f = ring_residual(sc, mid, &m.broken);
+        sample m = {mid, 0.0, 0, NAN};
+        evaluate(sc, &m);
         double fm = flip ? -linear(&m) : linear(&m);
         bx = m.broken;
         /* the loose tolerance is trusted while the slope across the bracket
@@ -552,7 +590,7 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
         if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
         if (untrusted && !blo && !bhi) {
             /* on at the solver's tolerances, from this bracket or anew */
-            sample a = {lo, flo, 0}, e = {hi, fhi, 0};
+            sample a = {lo, flo, 0, NAN}, e = {hi, fhi, 0, NAN};
             loose = 0;
             if (tighten(sc, flip, (fhi - flo) / (hi - lo) * hi, &a, &e) != 0) return BRACKET_AGAIN;
             flo = a.f, fhi = e.f, blo = a.broken, bhi = e.broken;
