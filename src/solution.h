@@ -62,7 +62,8 @@ int solution_descending(const solution *sol);
    margin's minimum are rows of their own, SEG_EXTREMA in meridian.h), only
    the first-order move of a record (shooting.c, move_record) a grid, which
    doubles it while its quadrature needs more: the 100-load sweep 0.05 ...
-   2.5 takes as many integrations on 200 intervals as on 500 (204). */
+   2.5 took as many integrations on 200 intervals as on 500 (204, when this
+   was measured). */
 #define RESULT_POINTS 501
 #define WARM_POINTS 201
 /* n >= 2 uniform points on [0, S] (malloc'd), or NULL. */
