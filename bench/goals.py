@@ -6,7 +6,8 @@ usage: goals.py CANOPY_BINARY CASES_TABLE [--report MD] [--peer PEER_MD] >> MD
 
 It measures with the command-line program (processes, as a user runs it):
 the 100-load sweep 0.05 ... 2.5 on parabolic_hole and a whole `canopy solve`
-process at P = 1 (CPU time of the child process, median of repeated runs),
+process at P = 1 (CPU time of the child process, median of repeated runs,
+next to that of a process that only starts and exits, as the machine's speed),
 the cold solves at P = 0.01 and P = 1 (cpu_seconds + setup_seconds from
 --json), and reads the tolerance proportionality off CASES_TABLE (the
 output of `work_precision --cases`: cold solves at P = 0.01, 0.1, 0.4, 1 and
@@ -122,6 +123,8 @@ def main():
     canopy = args.canopy
     sweep = median_cpu([canopy, "sweep", SCENE, "--loads", "0.05:2.5:100", "--quiet"], 5)
     proc = median_cpu([canopy, "solve", SCENE, "--set", "load.P=1", "--quiet"], 21)
+    # the machine's speed in this run: a process that only starts and exits
+    idle = median_cpu([canopy, "--help"], 21)
     c1, r1 = cold_seconds(canopy, 1)
     c001, r001 = cold_seconds(canopy, 0.01)
     print("## Issue #13: the goals and where they stand")
@@ -155,6 +158,11 @@ def main():
     else:
         print("| >= 10x faster than solve_bvp at equal error | every case | not measured in "
               "this run (no scipy) | — |")
+    print()
+    print(f"The machine's speed in this run: a `canopy --help` process (it only starts and "
+          f"exits) took {1e3 * idle:.3g} ms CPU. On this virtual machine that time has varied "
+          f"from 2.0 to 3.0 ms within an hour, and the solves' times with it: compare runs by "
+          f"their counts (shots, ODE steps), or by times relative to this one.")
     print()
     print("Tolerance proportionality (goal 4): the largest relative error of p, lambda_theta0 "
           "and max N_s (over the loads of the sweep) divided by rtol, against rtol 1e-12, from "
