@@ -488,9 +488,8 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     canopy_solver *S = sc->S;
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
        there points to, by steps growing to BRACKET_STEP_MAX (or further, see
-       SCAN_AHEAD), until a sign
-       change between two genuine trajectories; failing that, the first sign
-       change that involves a broken one */
+       SCAN_AHEAD), until a sign change between two genuine trajectories;
+       failing that, the first sign change that involves a broken one */
     /* on the curve of zero reaction rb0 > r_E (identity 1 with p > 0) */
     const double lt_max = (1.0 - 1e-9) * S->model.L / S->model.r0;
     const double lt_min = fmax(BRACKET_LT_MIN, (1.0 + 1e-6) * S->model.geo.rE / S->model.r0);
