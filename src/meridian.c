@@ -39,6 +39,7 @@
 #include <nvector/nvector_serial.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -295,6 +296,17 @@ static int integrator_init(meridian *m, struct integrator *it, int n)
    fail. */
 #define STOP_GAP 1e-12
 
+/* Steps in a row that advance s by at most STALL_ULPS units of its rounding
+   end the shot: CVODE then integrates the state at a standing s, which is no
+   trajectory of the ODE. It happens where every larger step fails its error
+   test or the equations (a state where the material law has no taut
+   solution ahead; the initial layer of a trial state far from equilibrium
+   at the apex cap, whose sensitivities grow like 1 / F). Before, such shots
+   took up to solver.max_steps each, as a rule only to break down: on random
+   scenes 38-44 % of all steps. */
+#define STALL_STEPS 20
+#define STALL_ULPS 8.0
+
 static int by_value(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -505,7 +517,9 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         if (fn(user, sout[k], y, m->zone)) return CANOPY_SUCCESS;
         k++;
     }
-    for (long nsteps = 0;; nsteps++) {
+    const double ulps = STALL_ULPS * DBL_EPSILON * fmax(fabs(sa), fabs(sb));
+    double s_last = s;
+    for (long nsteps = 0, stalled = 0;; nsteps++) {
         if (nsteps >= m->set->max_steps) {
             broke(m, FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE,
@@ -532,6 +546,14 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
             broke(m, FAIL_OTHER, s, y);
             return set_error(err, CANOPY_EINTEGRATE, "CVODE failed at s = %.6g: %s (flag %d)", s,
                              cvode_flag_text(flag), flag);
+        }
+        stalled = fabs(s - s_last) <= ulps ? stalled + 1 : 0, s_last = s;
+        if (stalled == STALL_STEPS) {
+            broke(m, FAIL_OTHER, s, y);
+            return set_error(err, CANOPY_EINTEGRATE,
+                             "the integration stalls at s = %.6g (%d steps within the rounding "
+                             "of s)",
+                             s, STALL_STEPS);
         }
         int info[NROOTS] = {0}, interface = 0;
         if (flag == CV_ROOT_RETURN) {
