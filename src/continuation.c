@@ -573,9 +573,12 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
         const int untrusted = loose && !(fabs(sl) * BRACKET_RTOL <= BRACKET_RESIDUAL);
         if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted) break;
         /* a cold start that single shooting cannot resolve (cold_at): the
-           slope across a bracket between genuine trajectories is already
-           too steep */
-        if (sc->p0 == 0.0 && !blo && !bhi && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
+           slope across the bracket is already too steep. With a broken end
+           (its residual +-1) it is the slope of a window of trajectories
+           that reach E narrower than the bracket, from collapse to flare:
+           steeper still (before, such brackets were bisected down to 1e-15,
+           200-300 shots, for the same verdict) */
+        if (sc->p0 == 0.0 && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
         if (fm < 0.0)
             lo = mid, flo = fm, blo = bx;
         else
