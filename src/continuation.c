@@ -108,6 +108,7 @@ struct history {
     double *tangent, *prev_tangent; /* du/dP at the held solution and at prev */
     int have_tangent, have_prev_tangent;
     double budget; /* growth per segment in force */
+    int merge;     /* a merge of the layout is due before the next step (settled) */
 };
 
 history *history_alloc(void)
@@ -121,6 +122,7 @@ void history_clear(history *h)
     free(h->tangent), free(h->prev_tangent);
     h->tangent = h->prev_tangent = NULL;
     h->have_tangent = h->have_prev_tangent = 0;
+    h->merge = 0;
 }
 
 void history_free(history *h)
@@ -246,6 +248,7 @@ static int adapt(canopy_solver *S, int may_merge, int split)
 {
     history *h = S->held.hist;
     solution *sol = &S->held.sol;
+    if (may_merge) h->merge = 0;
     if (S->model.set.method == METHOD_SINGLE) return CANOPY_SUCCESS;
     double worst, total = shoot_growth(S, sol, &worst);
     int want = shoot_segments_for(S, total, h->budget);
@@ -304,6 +307,24 @@ static int adapt(canopy_solver *S, int may_merge, int split)
     int r = solve_and_hold(S, &g, S->model.set.max_iterations);
     solution_free(&g);
     return r < 0 ? r : CANOPY_SUCCESS;
+}
+
+/* The layout at the end of a cold start (settled): more segments where the
+   root needs them, fewer only before the next step (the merge is a new
+   layout and a Newton solve on it, of no use to a single solve: on random
+   scenes it took up to 182 segments back to 60 after the continuation from
+   an anchor). */
+static int settle_layout(canopy_solver *S)
+{
+    int st = adapt(S, 0, 0);
+    S->held.hist->merge = st == CANOPY_SUCCESS;
+    return st;
+}
+
+/* The merge settle_layout left for the next step. */
+static int merge_if_due(canopy_solver *S)
+{
+    return S->held.hist->merge ? adapt(S, 1, 0) : CANOPY_SUCCESS;
 }
 
 int continuation_hold(canopy_solver *S, solution *guess)
@@ -646,6 +667,7 @@ static int homotopy_at(canopy_solver *S, double Ph, double f1)
 {
     S->model.pr.tau = 0.0, S->model.fmean = 1.0;
     int st = continuation_cold(S, Ph, 1);
+    if (st == CANOPY_SUCCESS) st = merge_if_due(S);
     double tau = 0.0, h = TAU_STEP;
     int split_tried = 0;
     solution g = {0};
@@ -733,7 +755,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     h->budget = S->model.set.growth_budget;
     S->held.have_solution = 0;
     int st = at_target ? cold_at(S, P) : CANOPY_ENOCONV;
-    if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
+    if (st == CANOPY_SUCCESS) return settle_layout(S);
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
     /* the anchors (see the head of the file), each load once: just above the
@@ -763,7 +785,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
         st = adapt(S, 1, 0);
         if (st == CANOPY_SUCCESS) st = continue_to(S, P, &folded);
         h->budget = S->model.set.growth_budget;
-        if (st == CANOPY_SUCCESS) return adapt(S, 1, 0);
+        if (st == CANOPY_SUCCESS) return settle_layout(S);
         if (st == CANOPY_ELIMIT) return st;
     }
     /* a pressure shape: from uniform pressure, where the curve of zero
@@ -900,12 +922,13 @@ static double clamp_step(const canopy_solver *S, double h)
 
 static int continue_to(canopy_solver *S, double P, int *folded)
 {
+    *folded = 0;
+    int st = merge_if_due(S);
+    if (st != CANOPY_SUCCESS) return st;
     double x = log(S->held.sol.P), xt = log(P),
            h = clamp_step(S, copysign(S->model.set.step, xt - x));
     int up = xt > x, split_tried = 0;
     solution g = {0};
-    int st = CANOPY_SUCCESS;
-    *folded = 0;
     for (int n = 0; x != xt; n++) {
         if (n >= S->model.set.max_cont_steps) {
             st = set_error(S->errmsg, CANOPY_ENOCONV,
