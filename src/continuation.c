@@ -928,6 +928,7 @@ static int continue_to(canopy_solver *S, double P, int *folded)
     double x = log(S->held.sol.P), xt = log(P),
            h = clamp_step(S, copysign(S->model.set.step, xt - x));
     int up = xt > x, split_tried = 0;
+    double split_at = 0.0; /* the step that failed before the last split */
     solution g = {0};
     for (int n = 0; x != xt; n++) {
         if (n >= S->model.set.max_cont_steps) {
@@ -949,12 +950,18 @@ static int continue_to(canopy_solver *S, double P, int *folded)
         predict(S, Pn, &g);
         int r = solve_and_hold(S, &g, step_iterations(S));
         if (r >= 0) {
+            /* downwards a split may be tried again once a step as long as
+               the one that failed before it succeeds: near a turning point
+               of the curve, where steps fail whatever the layout, short
+               steps succeeding in between would otherwise double the
+               segments on every failure (random scenes went up to 4000).
+               Upwards the fold search below needs them. */
+            if (up || fabs(xn - x) >= split_at) split_tried = 0;
             x = xn;
             double grow = r <= 2 ? 2.0 : r <= 3 ? 1.5 : r <= 5 ? 1.0 : 0.5;
             h = copysign(fmin(fabs(h) * grow, S->model.set.step_max), h);
             st = adapt(S, up, 0);
             if (st != CANOPY_SUCCESS) break;
-            split_tried = 0;
             continue;
         }
         if (r == CANOPY_ENOMEM) {
@@ -964,7 +971,7 @@ static int continue_to(canopy_solver *S, double P, int *folded)
         /* a failed step: first more segments (once), then shorter steps */
         if (!split_tried && S->model.set.method != METHOD_SINGLE && S->model.set.nodes == 0) {
             int old = S->held.sol.nseg;
-            split_tried = 1;
+            split_tried = 1, split_at = fabs(xn - x);
             if (adapt(S, 0, 1) == CANOPY_SUCCESS && S->held.sol.nseg != old) continue;
         }
         h *= 0.25;
