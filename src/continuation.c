@@ -29,8 +29,9 @@
  * cannot resolve the ring condition at the target (its sensitivity times the
  * rounding error comes within COLD_MARGIN of the stall tolerance), or its
  * root fails the a-posteriori check (solver.c), an anchor load where it can
- * is sought just above the target, then among loads of the order of the
- * scene's own unit E L, then just below; the continuation goes from there.
+ * is sought just above the target (unless the target is far beyond reach,
+ * NEAR_REACH), then among loads of the order of the scene's own unit E L,
+ * then just below; the continuation goes from there.
  * A pressure table that defeats all of this is reached by a homotopy from
  * uniform pressure, where the curve of zero reaction is exact.
  */
@@ -78,6 +79,11 @@ static const double ANCHOR_NEAR[] = {2.0, 4.0, 0.5, 0.25};
    loads (pressure_homotopy). */
 #define ANCHOR_FAR_BELOW (1.0 / 64)
 static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8.0};
+/* The factor by which the slope of the ring residual falls from the target
+   to its near anchors, at most (parabolic_hole: 8.9e7 at P = 0.0025, 3e6 at
+   4 times it): a target whose bracket shows it more than this far beyond
+   single shooting's reach skips them. */
+#define NEAR_REACH 32.0
 /* Continuations from anchors tried before the cold start gives up. */
 #define ANCHOR_CONTINUATIONS 3
 /* Steps of one bracketing shot: a trajectory that needs many more than a
@@ -349,6 +355,7 @@ typedef struct {
     canopy_solver *S;
     double P, p0;
     long limit, most;
+    double depth; /* how far beyond unresolvable a bracket with a broken end is followed */
 } scan;
 
 /* The ring residual lambda_theta(E) - 1 at lt0 on the scan. Most
@@ -391,10 +398,11 @@ static double ring_residual(scan *sc, double lt0, int *broken, double *reach)
 
 static int bracket(scan *sc, int loose, double *lt0, double *slope);
 
-int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
+static int bracket_at(canopy_solver *S, double P, double p0, double depth, double *lt0,
+                      double *slope)
 {
     const long steps = S->model.set.max_steps;
-    scan sc = {S, P, p0, steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS, 0};
+    scan sc = {S, P, p0, steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS, 0, depth};
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
     int loose = rtol < BRACKET_RTOL && meridian_set_tolerances(S->model.mer, BRACKET_RTOL,
                                                                atol * BRACKET_RTOL / rtol) == 0;
@@ -404,6 +412,11 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
         st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     S->model.set.max_steps = steps;
     return st;
+}
+
+int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
+{
+    return bracket_at(S, P, p0, 1.0, lt0, slope);
 }
 
 /* Whether single shooting with d residual / d log lambda_theta0 = slope is
@@ -598,8 +611,10 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
            (its residual +-1) it is the slope of a window of trajectories
            that reach E narrower than the bracket, from collapse to flare:
            steeper still (before, such brackets were bisected down to 1e-15,
-           200-300 shots, for the same verdict) */
-        if (sc->p0 == 0.0 && unresolvable(S, (fhi - flo) / (hi - lo) * mid)) break;
+           200-300 shots, for the same verdict); at a target followed depth
+           times further (see NEAR_REACH) */
+        const double steep = (fhi - flo) / (hi - lo) * mid;
+        if (sc->p0 == 0.0 && unresolvable(S, blo || bhi ? steep / sc->depth : steep)) break;
         if (fm < 0.0)
             lo = mid, flo = fm, blo = bx;
         else
@@ -628,11 +643,14 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     return CANOPY_SUCCESS;
 }
 
-/* Single shooting from a bracketed lambda_theta0 at load P. */
-static int cold_at(canopy_solver *S, double P)
+/* Single shooting from a bracketed lambda_theta0 at load P; *slope the
+   bracket's (NAN without one), its broken ends followed depth times beyond
+   unresolvable. */
+static int cold_at(canopy_solver *S, double P, double depth, double *slope_out)
 {
-    double lt0, slope;
-    int st = continuation_bracket(S, P, 0.0, &lt0, &slope);
+    double lt0, slope = NAN;
+    int st = bracket_at(S, P, 0.0, depth, &lt0, &slope);
+    *slope_out = slope;
     if (st != CANOPY_SUCCESS) return st;
     if (unresolvable(S, slope))
         return set_error(S->errmsg, CANOPY_ENOCONV,
@@ -754,8 +772,12 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     history *h = S->held.hist;
     h->budget = S->model.set.growth_budget;
     S->held.have_solution = 0;
-    int st = at_target ? cold_at(S, P) : CANOPY_ENOCONV;
+    double slope = NAN;
+    int st = at_target ? cold_at(S, P, NEAR_REACH, &slope) : CANOPY_ENOCONV;
     if (st == CANOPY_SUCCESS) return settle_layout(S);
+    /* the near anchors only where a factor of 4 in the load may bring single
+       shooting within reach */
+    const int near_ok = !(isfinite(slope) && unresolvable(S, slope / NEAR_REACH));
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
     /* the anchors (see the head of the file), each load once: just above the
@@ -768,7 +790,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     for (int pass = 0; pass < 3; pass++)
         for (int i = 0; i < (pass == 1 ? NA - NNEAR : NNEAR); i++) {
             double f = pass == 1 ? 0.0 : ANCHOR_NEAR[i];
-            if (pass == 0 && (f < 1.0 || !at_target)) continue;
+            if (pass == 0 && (f < 1.0 || !at_target || !near_ok)) continue;
             if (pass == 2 && f > 1.0) continue;
             double Pa = pass == 1 ? ANCHOR_UNITS[i] : P * f; /* the unit loads in units of E L */
             int near = fabs(log(Pa / P)) < log(1.5);
@@ -777,7 +799,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
             if (!near) cand[nc++] = Pa;
         }
     for (int i = 0; i < nc && tries < ANCHOR_CONTINUATIONS; i++) {
-        if (cold_at(S, cand[i]) != CANOPY_SUCCESS) continue;
+        if (cold_at(S, cand[i], 1.0, &slope) != CANOPY_SUCCESS) continue;
         tries++;
         /* a long way: more segments per unit of growth */
         h->budget = 0.5 * S->model.set.growth_budget;
