@@ -19,7 +19,8 @@
  * is continuous across an interface, so the sensitivities carried along
  * (the variational equations for d/d(rb, phb, F)(s_a) and d/dp0) need no
  * jump there. Crossing the axis (rb = 0), a slack meridian (F = 0) and a
- * vanishing stretch are roots too: they end the shot with a diagnosis.
+ * vanishing stretch are roots too: they end the shot with a diagnosis, as
+ * does a stall of the steps (STALL_STEPS).
  *
  * At a corner of a polyline meridian r(s) has a kink: the state and its
  * first derivative are continuous (the right-hand side uses r, not dr/ds)
@@ -302,8 +303,9 @@ static int integrator_init(meridian *m, struct integrator *it, int n)
    test or the equations (a state where the material law has no taut
    solution ahead; the initial layer of a trial state far from equilibrium
    at the apex cap, whose sensitivities grow like 1 / F). Before, such shots
-   took up to solver.max_steps each, as a rule only to break down: on random
-   scenes 38-44 % of all steps. */
+   took up to solver.max_steps each (most broke down in the end, the few
+   that got through had integrated at a standing s on the way): 35-52 % of
+   all steps on random scenes. */
 #define STALL_STEPS 20
 #define STALL_ULPS 8.0
 
