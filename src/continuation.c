@@ -603,7 +603,7 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
         bx = m.broken;
         /* the loose tolerance is trusted while the slope across the bracket
            is below BRACKET_RESIDUAL / BRACKET_RTOL (see there) */
-        const double sl = !blo && !bhi ? (fhi - flo) / (hi - lo) * mid : INFINITY;
+        const double steep = (fhi - flo) / (hi - lo) * mid, sl = !blo && !bhi ? steep : INFINITY;
         const int untrusted = loose && !(fabs(sl) * BRACKET_RTOL <= BRACKET_RESIDUAL);
         if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted) break;
         /* a cold start that single shooting cannot resolve (cold_at): the
@@ -613,7 +613,6 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
            steeper still (before, such brackets were bisected down to 1e-15,
            200-300 shots, for the same verdict); at a target followed depth
            times further (see NEAR_REACH) */
-        const double steep = (fhi - flo) / (hi - lo) * mid;
         if (sc->p0 == 0.0 && unresolvable(S, blo || bhi ? steep / sc->depth : steep)) break;
         if (fm < 0.0)
             lo = mid, flo = fm, blo = bx;
