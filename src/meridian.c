@@ -47,8 +47,8 @@
 
 /* ROOT_CURL: phibar leaves (-pi/2, 3 pi/2), a meridian that curls back on
    itself (formulation.md section 8): a failed trajectory, never a solution. */
-/* ROOT_MAX_*: the maxima of SEG_EXTREMA (meridian.h), off (constant 1)
-   without it. */
+/* ROOT_MAX_*: the maxima of SEG_EXTREMA (meridian.h), not watched without
+   it (set_roots). */
 enum {
     ROOT_ZONE = 0,
     ROOT_AXIS,
@@ -74,6 +74,7 @@ struct meridian {
         void *cvode;
         N_Vector y, ytmp;
         SUNNonlinearSolver nls;
+        int nroots;      /* NROOTS with SEG_EXTREMA, else ROOT_MAX_NS (see set_roots) */
     } full, plain, *cur; /* with and without the sensitivities */
     double p0;
     int zone;
@@ -212,12 +213,12 @@ static double margin_slope(const point_values *pv, const double *y)
 
 /* The roots ROOT_MAX_*: the derivatives of the maximised quantities along the
    direction of integration, which fall through zero at a maximum (N_theta is
-   N_cr, a constant, in a wrinkled zone); 1 without SEG_EXTREMA or without
-   the pointwise values pv. */
+   N_cr, a constant, in a wrinkled zone); 1 without the pointwise values pv.
+   Only with SEG_EXTREMA (set_roots). */
 static void maxima_roots(const meridian *m, const point_values *pv, const double *y, double *g)
 {
     double dNs, dlt;
-    if (!m->extrema || !pv || trajectory_slopes(pv, y, &dNs, &dlt) != 0) {
+    if (!pv || trajectory_slopes(pv, y, &dNs, &dlt) != 0) {
         for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
             g[i] = 1.0;
         return;
@@ -253,13 +254,13 @@ static int roots(sunrealtype s, N_Vector yv, sunrealtype *g, void *user)
         g[ROOT_ZONE] = m->zone == ZONE_TAUT ? 1.0 : -1.0;
         g[ROOT_STRETCH] = -1.0;
         g[ROOT_EXTREMUM] = 1.0;
-        maxima_roots(m, NULL, y, g);
+        if (m->extrema) maxima_roots(m, NULL, y, g);
         return 0;
     }
     g[ROOT_ZONE] = pv.margin;
     g[ROOT_STRETCH] = pv.ls;
     g[ROOT_EXTREMUM] = margin_slope(&pv, y);
-    maxima_roots(m, &pv, y, g);
+    if (m->extrema) maxima_roots(m, &pv, y, g);
     return 0;
 }
 
@@ -281,13 +282,25 @@ static int integrator_init(meridian *m, struct integrator *it, int n)
     if (CVodeSStolerances(it->cvode, set->rtol, set->atol) != CV_SUCCESS) return -1;
     if (CVodeSetUserData(it->cvode, m) != CV_SUCCESS) return -1;
     if (CVodeSetMaxNumSteps(it->cvode, set->max_steps) != CV_SUCCESS) return -1;
-    if (CVodeRootInit(it->cvode, NROOTS, roots) != CV_SUCCESS) return -1;
-    int dirs[NROOTS] = {0};
-    for (int i = ROOT_MAX_NS; i <= ROOT_MAX_RB; i++)
-        dirs[i] = -1;
-    if (CVodeSetRootDirection(it->cvode, dirs) != CV_SUCCESS) return -1;
     it->nls = SUNNonlinSol_FixedPoint(it->y, 0, m->ctx);
     if (!it->nls || CVodeSetNonlinearSolver(it->cvode, it->nls) != CV_SUCCESS) return -1;
+    return 0;
+}
+
+/* The roots CVODE watches: the maxima of SEG_EXTREMA only in a segment that
+   records them. CVODE's root search runs on every step at a cost that grows
+   with the number of roots (Debian's unoptimised build: 20 % of the
+   instructions of a cold solve at P = 1 with all eleven, 17 % with six). */
+static int set_roots(struct integrator *it, int extrema)
+{
+    const int n = extrema ? NROOTS : ROOT_MAX_NS;
+    if (it->nroots == n) return 0;
+    if (CVodeRootInit(it->cvode, n, roots) != CV_SUCCESS) return -1;
+    int dirs[NROOTS] = {0};
+    for (int i = ROOT_MAX_NS; i < n; i++)
+        dirs[i] = -1;
+    if (CVodeSetRootDirection(it->cvode, dirs) != CV_SUCCESS) return -1;
+    it->nroots = n;
     return 0;
 }
 
@@ -513,6 +526,8 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
     m->extrema = (flags & SEG_EXTREMA) && fn, m->dir = dir;
     double tstop = next_stop(m, sa, sb, dir); /* sb or the next stop */
     if (!fn) nout = 0;
+    if (set_roots(m->cur, m->extrema) != 0)
+        return set_error(err, CANOPY_ESUNDIALS, "CVodeRootInit failed");
     if (CVodeReInit(cv, sa, yv) != CV_SUCCESS || CVodeSetStopTime(cv, tstop) != CV_SUCCESS)
         return set_error(err, CANOPY_ESUNDIALS, "CVodeReInit failed at s = %g", sa);
     while (k < nout && dir * (sout[k] - sa) <= 0.0) {
