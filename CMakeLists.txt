@@ -6,7 +6,7 @@ option(CANOPY_BUILD_BENCH "Build the benchmarks" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANOPY_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 set(CANOPY_STATIC_CLI AUTO CACHE STRING
-  "Link the canopy program statically against SUNDIALS and inih: AUTO (where their archives exist), ON or OFF")
+  "Link the canopy program statically against SUNDIALS and inih (and the C library where it can): AUTO (where their archives exist), ON or OFF")
 set_property(CACHE CANOPY_STATIC_CLI PROPERTY STRINGS AUTO ON OFF)
 
 set(CMAKE_C_STANDARD 11)
@@ -106,7 +106,37 @@ if(CANOPY_STATIC_CLI STREQUAL "AUTO" OR CANOPY_STATIC_CLI)
     list(APPEND CANOPY_CLI_STATIC_LIBS ${CANOPY_INIH_STATIC})
   endif()
 endif()
-if(CANOPY_CLI_STATIC_LIBS)
+# Where the C library links statically too (Debian: libc6-dev), the program is
+# wholly static: the dynamic loader's relocation of libc and libm is another
+# ~1 ms of a process (canopy --help 1.9 -> 1.1 ms, a solve at P = 1 5.6 -> 4.5
+# ms CPU). Not with the sanitizers, which need the shared run-time.
+if(CANOPY_CLI_STATIC_LIBS AND NOT CANOPY_SANITIZE)
+  include(CheckCSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static)
+  set(CMAKE_REQUIRED_LIBRARIES m Threads::Threads)
+  check_c_source_compiles("#include <math.h>
+#include <pthread.h>
+int main(int argc, char **argv) { (void)argv; return (int)cos(argc) + (pthread_self() == 0); }"
+    CANOPY_CLI_FULLY_STATIC)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  unset(CMAKE_REQUIRED_LIBRARIES)
+endif()
+if(CANOPY_CLI_STATIC_LIBS AND CANOPY_CLI_FULLY_STATIC)
+  # the archives as files: their targets also name shared libraries (canopy's
+  # own SUNDIALS, and Debian's SUNDIALS archives the shared matrix modules)
+  set(files $<TARGET_FILE:canopy_static>)
+  foreach(lib ${CANOPY_CLI_STATIC_LIBS})
+    if(TARGET ${lib})
+      set(lib $<TARGET_FILE:${lib}>)
+    endif()
+    list(APPEND files ${lib})
+  endforeach()
+  add_dependencies(canopy_cli canopy_static)
+  target_include_directories(canopy_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(canopy_cli PRIVATE ${files} Threads::Threads m)
+  target_link_options(canopy_cli PRIVATE -static)
+  set_target_properties(canopy_cli PROPERTIES SKIP_BUILD_RPATH ON) # no loader to read one
+elseif(CANOPY_CLI_STATIC_LIBS)
   # the static library's own (shared) SUNDIALS dependencies follow on the link
   # line; with nothing left to resolve, --as-needed keeps them out
   target_link_libraries(canopy_cli PRIVATE canopy_static ${CANOPY_CLI_STATIC_LIBS}
@@ -140,7 +170,8 @@ set_target_properties(canopy_static PROPERTIES EXPORT_NAME canopy_static)
 set_target_properties(canopy_cli PROPERTIES EXPORT_NAME cli)
 # The installed CLI finds the installed shared library wherever the prefix is.
 file(RELATIVE_PATH CANOPY_BIN_TO_LIB /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
-if(NOT IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}")
+if(NOT IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}"
+    AND NOT (CANOPY_CLI_STATIC_LIBS AND CANOPY_CLI_FULLY_STATIC))
   set_target_properties(canopy_cli PROPERTIES INSTALL_RPATH "$ORIGIN/${CANOPY_BIN_TO_LIB}")
 endif()
 install(TARGETS canopy canopy_static canopy_cli EXPORT canopyTargets

@@ -113,6 +113,16 @@ def peer_ratios(path):
     return out
 
 
+def linkage(canopy):
+    """How the program was linked (CANOPY_STATIC_CLI in CMakeLists.txt)."""
+    out = subprocess.run(["ldd", canopy], capture_output=True, text=True)
+    text = out.stdout + out.stderr
+    if "not a dynamic executable" in text:
+        return "a wholly static program"
+    shared = [l.split()[0] for l in out.stdout.splitlines() if "=>" in l]
+    return "shared: " + ", ".join(shared) if shared else "linkage unknown"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("canopy")
@@ -160,9 +170,9 @@ def main():
               "this run (no scipy) | — |")
     print()
     print(f"The machine's speed in this run: a `canopy --help` process (it only starts and "
-          f"exits) took {1e3 * idle:.3g} ms CPU. On this virtual machine that time has varied "
-          f"from 2.0 to 3.0 ms within an hour, and the solves' times with it: compare runs by "
-          f"their counts (shots, ODE steps), or by times relative to this one.")
+          f"exits) took {1e3 * idle:.3g} ms CPU ({linkage(canopy)}). On this virtual machine "
+          f"that time has varied by up to 50 % within an hour, and the solves' times with it: "
+          f"compare runs by their counts (shots, ODE steps), or by times relative to this one.")
     print()
     print("Tolerance proportionality (goal 4): the largest relative error of p, lambda_theta0 "
           "and max N_s (over the loads of the sweep) divided by rtol, against rtol 1e-12, from "

@@ -62,8 +62,14 @@ else()
   # Neither an installed sanitized library nor valgrind under ASan makes sense.
   add_test(NAME embed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed/test_embed.sh
     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  # memcheck replaces malloc in shared objects only: the program again, linked
+  # to the shared library and the shared C library (the canopy program may be
+  # wholly static, see CANOPY_STATIC_CLI)
+  add_executable(canopy_memcheck ${PROJECT_SOURCE_DIR}/src/cli.c)
+  target_compile_options(canopy_memcheck PRIVATE ${CANOPY_WARNINGS})
+  target_link_libraries(canopy_memcheck PRIVATE canopy Threads::Threads m)
   add_test(NAME valgrind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh
-    $<TARGET_FILE:canopy_cli> ${PROJECT_SOURCE_DIR})
+    $<TARGET_FILE:canopy_memcheck> ${PROJECT_SOURCE_DIR})
   set_tests_properties(valgrind PROPERTIES SKIP_RETURN_CODE 77)
   set_tests_properties(embed PROPERTIES TIMEOUT 300)
 endif()
