@@ -122,8 +122,9 @@ int main(int argc, char **argv) { (void)argv; return (int)cos(argc) + (pthread_s
   unset(CMAKE_REQUIRED_LIBRARIES)
 endif()
 if(CANOPY_CLI_STATIC_LIBS AND CANOPY_CLI_FULLY_STATIC)
-  # the archives as files: their targets also name shared libraries (canopy's
-  # own SUNDIALS, and Debian's SUNDIALS archives the shared matrix modules)
+  # the archives as files: their targets also bring shared libraries along
+  # (canopy_static its SUNDIALS, Debian's SUNDIALS::cvode_static and others
+  # the shared matrix modules), which a static link cannot take
   set(files $<TARGET_FILE:canopy_static>)
   foreach(lib ${CANOPY_CLI_STATIC_LIBS})
     if(TARGET ${lib})

@@ -642,13 +642,13 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     return CANOPY_SUCCESS;
 }
 
-/* Single shooting from a bracketed lambda_theta0 at load P; *slope the
-   bracket's (NAN without one), its broken ends followed depth times beyond
-   unresolvable. */
-static int cold_at(canopy_solver *S, double P, double depth, double *slope_out)
+/* Single shooting from a bracketed lambda_theta0 at load P, the target or
+   an anchor; *slope the bracket's (NAN without one), at the target its
+   broken ends followed NEAR_REACH times beyond unresolvable. */
+static int cold_at(canopy_solver *S, double P, int target, double *slope_out)
 {
     double lt0, slope = NAN;
-    int st = bracket_at(S, P, 0.0, depth, &lt0, &slope);
+    int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &lt0, &slope);
     *slope_out = slope;
     if (st != CANOPY_SUCCESS) return st;
     if (unresolvable(S, slope))
@@ -665,7 +665,11 @@ static int cold_at(canopy_solver *S, double P, double depth, double *slope_out)
     S->held.have_solution = 0;
     int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
                                                               : COLD_ITERATIONS;
+    /* the root itself, unless a continuation follows (from an anchor, or
+       the homotopy from uniform pressure): see quick_newton */
+    S->held.quick = target && S->model.pr.tau == 1.0;
     int r = solve_and_hold(S, &g, iters);
+    S->held.quick = 0;
     solution_free(&g);
     return r < 0 ? r : CANOPY_SUCCESS;
 }
@@ -772,7 +776,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     h->budget = S->model.set.growth_budget;
     S->held.have_solution = 0;
     double slope = NAN;
-    int st = at_target ? cold_at(S, P, NEAR_REACH, &slope) : CANOPY_ENOCONV;
+    int st = at_target ? cold_at(S, P, 1, &slope) : CANOPY_ENOCONV;
     if (st == CANOPY_SUCCESS) return settle_layout(S);
     /* the near anchors only where a factor of 4 in the load may bring single
        shooting within reach */
@@ -798,7 +802,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
             if (!near) cand[nc++] = Pa;
         }
     for (int i = 0; i < nc && tries < ANCHOR_CONTINUATIONS; i++) {
-        if (cold_at(S, cand[i], 1.0, &slope) != CANOPY_SUCCESS) continue;
+        if (cold_at(S, cand[i], 0, &slope) != CANOPY_SUCCESS) continue;
         tries++;
         /* a long way: more segments per unit of growth */
         h->budget = 0.5 * S->model.set.growth_budget;

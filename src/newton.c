@@ -35,15 +35,32 @@ struct newton {
     double *cache_u; /* where it was evaluated */
     double *cache_f; /* and the residuals there */
     int cache_valid;
-    int primed;    /* newton_prime evaluated at cache_u for the next solve */
-    int last_fail; /* status of the last failed evaluation */
+    int primed; /* newton_prime evaluated at cache_u for the next solve */
+    /* an evaluation set aside (newton_keep), with its Jacobian */
+    double *keep_u, *keep_f, *keep_jac;
+    int keep_valid, keep_fresh; /* fresh: no newton_prime since */
+    int last_fail;              /* status of the last failed evaluation */
 };
+
+/* Exchanges the last evaluation and the one set aside. */
+static void swap_kept(newton *nw)
+{
+    double *t = nw->cache_u;
+    nw->cache_u = nw->keep_u, nw->keep_u = t;
+    nw->cache_f = nw->cache_u + nw->n, nw->keep_f = nw->keep_u + nw->n;
+    t = nw->jac, nw->jac = nw->keep_jac, nw->keep_jac = t;
+    int v = nw->cache_valid;
+    nw->cache_valid = nw->keep_valid, nw->keep_valid = v;
+}
 
 static int kin_func(N_Vector uv, N_Vector fv, void *data)
 {
     newton *nw = data;
     const double *u = N_VGetArrayPointer(uv);
     const size_t n = (size_t)nw->n;
+    if (nw->keep_valid && !(nw->cache_valid && memcmp(u, nw->cache_u, n * sizeof(double)) == 0) &&
+        memcmp(u, nw->keep_u, n * sizeof(double)) == 0)
+        swap_kept(nw);
     if (nw->cache_valid && memcmp(u, nw->cache_u, n * sizeof(double)) == 0) {
         memcpy(N_VGetArrayPointer(fv), nw->cache_f, n * sizeof(double));
         return 0;
@@ -103,9 +120,11 @@ newton *newton_alloc(int n, int mu, int ml, char *err)
     nw->n = n, nw->mu = mu, nw->ml = ml;
     size_t jsize = mu < 0 ? (size_t)n * n : (size_t)n * (mu + ml + 1);
     nw->jac = calloc(jsize, sizeof(double));
+    nw->keep_jac = calloc(jsize, sizeof(double));
     nw->cache_u = calloc(2 * (size_t)n, sizeof(double));
-    if (!nw->jac || !nw->cache_u) goto fail;
-    nw->cache_f = nw->cache_u + n;
+    nw->keep_u = calloc(2 * (size_t)n, sizeof(double));
+    if (!nw->jac || !nw->cache_u || !nw->keep_jac || !nw->keep_u) goto fail;
+    nw->cache_f = nw->cache_u + n, nw->keep_f = nw->keep_u + n;
     if (compat_context_create(&nw->ctx) != 0) goto fail;
     nw->u = N_VNew_Serial(n, nw->ctx);
     nw->uscale = N_VNew_Serial(n, nw->ctx);
@@ -151,7 +170,7 @@ void newton_free(newton *nw)
     if (nw->b) N_VDestroy(nw->b);
     if (nw->x) N_VDestroy(nw->x);
     if (nw->ctx) SUNContext_Free(&nw->ctx);
-    free(nw->jac), free(nw->cache_u);
+    free(nw->jac), free(nw->cache_u), free(nw->keep_jac), free(nw->keep_u);
     free(nw);
 }
 
@@ -207,6 +226,7 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     int n = nw->n;
     /* the evaluation of newton_prime, if it was made at u, is the first */
     nw->cache_valid = nw->primed && memcmp(u, nw->cache_u, (size_t)n * sizeof(double)) == 0;
+    nw->keep_valid = nw->keep_valid && nw->primed;
     nw->fn = fn, nw->user = user, nw->primed = 0, nw->last_fail = 0;
     double *uv = N_VGetArrayPointer(nw->u), *us = N_VGetArrayPointer(nw->uscale);
     double *fs = N_VGetArrayPointer(nw->fscale);
@@ -219,6 +239,7 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
     KINSetScaledStepTol(nw->kin, steptol);
     KINSetNumMaxIters(nw->kin, max_iters);
     int flag = KINSol(nw->kin, nw->u, KIN_LINESEARCH, nw->uscale, nw->fscale);
+    nw->keep_valid = 0;
     long nni = 0;
     KINGetNumNonlinSolvIters(nw->kin, &nni);
     *iters = (int)nni;
@@ -270,12 +291,25 @@ int newton_prime(newton *nw, system_fn fn, void *user, const double *u, double *
 {
     const size_t n = (size_t)nw->n;
     nw->fn = fn, nw->user = user, nw->cache_valid = nw->primed = 0;
+    if (!nw->keep_fresh) nw->keep_valid = 0; /* only the evaluation just before is kept */
+    nw->keep_fresh = 0;
     int st = fn(user, u, nw->cache_f, nw->jac);
     if (st != 0) return st;
     memcpy(nw->cache_u, u, n * sizeof(double));
     memcpy(f, nw->cache_f, n * sizeof(double));
     nw->cache_valid = nw->primed = 1;
     return 0;
+}
+
+void newton_keep(newton *nw)
+{
+    nw->keep_valid = 0;
+    if (nw->cache_valid) swap_kept(nw), nw->keep_fresh = 1;
+}
+
+void newton_restore(newton *nw)
+{
+    if (nw->keep_valid) swap_kept(nw), nw->primed = 1;
 }
 
 void newton_move_jacobian(newton *nw, const double *u)

@@ -49,4 +49,11 @@ int newton_prime(newton *nw, system_fn fn, void *user, const double *u, double *
    step of where it was made: a first-order tangent there). */
 void newton_move_jacobian(newton *nw, const double *u);
 
+/* Sets the last evaluation aside (its u, f and Jacobian); newton_restore
+   makes it the last again, for the next newton_solve from its u to begin
+   with, and sets aside the one it replaces: an evaluation of either u is
+   not made again. */
+void newton_keep(newton *nw);
+void newton_restore(newton *nw);
+
 #endif /* CANOPY_NEWTON_H */

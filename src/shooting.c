@@ -622,9 +622,13 @@ static int move_record(shooter *sh, const canopy_solver *S, const solution *sol,
    the first step from the predictor is always full), each step u + du
    accepted without evaluating there when quad ||f(u)||^2 meets ftol: quad
    measured on this solve's previous step, or at the first iterate taken
-   from the last solve (see REVERIFY). Cold starts keep KINSOL alone: their
+   from the last solve (see REVERIFY). Cold starts keep KINSOL alone (their
    continuations take many steps along paths that small changes of the
-   roots can alter. Returns 1 if v now holds the root, else 0: v is then
+   roots can alter) but for their last solve, at the target from its
+   bracket (held.quick): there the step that quad accepts saves the
+   confirming shot (P = 1 on parabolic_hole: 17 -> 16 shots, 1946 -> 1734
+   ODE steps), and check_cold verifies the root a posteriori in any case.
+   Returns 1 if v now holds the root, else 0: v is then
    where Newton goes on (its evaluation, if any, is the next solve's
    first). *iters counts the steps taken. */
 static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v, int max_iters,
@@ -633,7 +637,7 @@ static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v,
     const int N = sh->N;
     const double ftol = newton_ftol(S), rtol = S->model.set.rtol;
     *iters = 0;
-    if (sh->fix >= 0 || sol->start != BC_SKIRT || !S->held.warm) return 0;
+    if (sh->fix >= 0 || sol->start != BC_SKIRT || !(S->held.warm || S->held.quick)) return 0;
     double *du = malloc(3 * (size_t)N * sizeof *du), *u1 = du + N, *v0 = u1 + N;
     if (!du) return 0;
     memcpy(v0, v, (size_t)N * sizeof *v);
@@ -643,14 +647,18 @@ static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v,
            rprev = 0.0;
     int done = 0;
     for (int k = 0; k < QUICK_EVALS; k++) {
+        if (k == 1) newton_keep(sh->nw); /* the evaluation at the guess */
         sh->record_first = 1;
         int st = newton_prime(sh->nw, shooting_system, sh, v, sh->rhs);
         sh->record_first = 0;
         const double r = sh->fn_last;
         if (st != 0 || (k > 0 && !(r < rprev))) {
-            /* no decrease: KINSOL's line search from the guess */
+            /* no decrease: KINSOL's line search from the guess, which
+               begins with the step just taken (after the first step
+               neither evaluation is made again) */
             memcpy(v, v0, (size_t)N * sizeof *v);
             *iters = 0, sh->quad = 0.0;
+            if (k == 1) newton_restore(sh->nw);
             break;
         }
         if (k > 0) {

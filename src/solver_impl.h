@@ -42,8 +42,9 @@ typedef struct {
     double limit_load; /* NAN unless the last solve ended at a limit load */
     double limit_lt;   /* lambda_theta0 there */
     int newton_iterations;
-    int warm; /* a solve from the root of the last one (shooting.c: quick_newton);
-                 2: by quick_newton alone (a guess that fails it is dropped) */
+    int warm;  /* a solve from the root of the last one (shooting.c: quick_newton);
+                  2: by quick_newton alone (a guess that fails it is dropped) */
+    int quick; /* quick_newton in a cold start's last solve (continuation.c: cold_at) */
 } held;
 
 struct canopy_solver {
