@@ -18,10 +18,22 @@
 #include <math.h>
 #include <nvector/nvector_serial.h>
 
+/* The loops of the Adams steps, each also compiled for AVX2 and chosen by
+   the CPU when the program loads (GNU ifunc): twice the doubles per
+   instruction on the 16 components of a shot with sensitivities (100-load
+   sweep on parabolic_hole: 555 -> 500 M instructions, 46.5 -> 41.3 ms).
+   AVX2 brings no FMA and no loop here is a reduction, so either clone gives
+   the same results to the bit (AVX-512 would contract products into FMAs:
+   other results, and no faster). */
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__GLIBC__)
+#define KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define KERNEL
+#endif
 #define LEN(v) ((size_t)NV_LENGTH_S(v))
 #define DATA(v) NV_DATA_S(v)
 
-static void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+KERNEL static void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 {
     const sunrealtype *xd = DATA(x), *yd = DATA(y);
     sunrealtype *zd = DATA(z);
@@ -36,7 +48,7 @@ static void set_const(sunrealtype c, N_Vector z)
         zd[i] = c;
 }
 
-static void prod(N_Vector x, N_Vector y, N_Vector z)
+KERNEL static void prod(N_Vector x, N_Vector y, N_Vector z)
 {
     const sunrealtype *xd = DATA(x), *yd = DATA(y);
     sunrealtype *zd = DATA(z);
@@ -44,7 +56,7 @@ static void prod(N_Vector x, N_Vector y, N_Vector z)
         zd[i] = xd[i] * yd[i];
 }
 
-static void scale(sunrealtype c, N_Vector x, N_Vector z)
+KERNEL static void scale(sunrealtype c, N_Vector x, N_Vector z)
 {
     const sunrealtype *xd = DATA(x);
     sunrealtype *zd = DATA(z);
@@ -113,7 +125,7 @@ static sunrealtype vmin(N_Vector x)
 /* z = sum_k c[k] X[k], column by column; z may be X[0] (it is scaled
    first). Should z be another X[k], each component is formed in full before
    it is written instead. */
-static int linear_combination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
+KERNEL static int linear_combination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
 {
     sunrealtype *zd = DATA(z);
     size_t n = LEN(z);
@@ -140,7 +152,7 @@ static int linear_combination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
 }
 
 /* Z[k] = a[k] x + Y[k]. */
-static int scale_add_multi(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+KERNEL static int scale_add_multi(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
 {
     const sunrealtype *xd = DATA(x);
     for (int k = 0; k < nv; k++) {
