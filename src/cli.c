@@ -94,7 +94,8 @@ static const char usage_sweep[] =
     "                     value before; the first column is the key's value (the header\n"
     "                     names the key), then the columns above\n"
     "  --log              space the loads (values) geometrically instead (FROM, TO > 0)\n"
-    "  --out FILE         write the table to FILE instead of standard output\n"
+    "  --out FILE         write the table to FILE instead of standard output (FILE -:\n"
+    "                     standard output)\n"
     "  --quiet            show no progress (shown only when standard error is a terminal)\n";
 
 static const char usage_reaction[] =
@@ -102,7 +103,8 @@ static const char usage_reaction[] =
     "reaction SCENE: the ring reaction R(p_trial) at the scene's load (paper Fig. 3):\n"
     "  # p_trial R lambda_theta0\n"
     "  --pressures FROM:TO:N  N >= 1 trial pressures uniformly spaced from FROM to TO\n"
-    "  --out FILE             write the table to FILE instead of standard output\n";
+    "  --out FILE             write the table to FILE instead of standard output (FILE -:\n"
+    "                         standard output)\n";
 
 static const char usage_critical[] =
     "\n"
@@ -121,7 +123,8 @@ static const char usage_batch[] =
     "  (the file name) and then the fields of solve --json; a scene that cannot be read\n"
     "  or solved is a line with its status and message, and the others still run\n"
     "  --jobs N    solve on N threads (default 1; 0 or auto: one per online CPU)\n"
-    "  --out FILE  write the lines to FILE instead of standard output\n"
+    "  --out FILE  write the lines to FILE instead of standard output (FILE -: standard\n"
+    "              output)\n"
     "  --verify    check every solution a posteriori, as solve --verify does\n"
     "  --quiet     show no progress (shown only when standard error is a terminal and\n"
     "              the lines go elsewhere)\n"
@@ -259,7 +262,7 @@ static void store_option(options *o, unsigned flag, const char *value)
         o->log = 1;
         break;
     case OPT_OUT:
-        o->out = value;
+        o->out = strcmp(value, "-") == 0 ? NULL : value; /* -: standard output */
         break;
     case OPT_PRESSURES:
         o->pressures = value;

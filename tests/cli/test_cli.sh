@@ -206,6 +206,17 @@ assert abs(r["load"] - 0.4) < 1e-12, r["load"]
             "exit status $rc, pipe kept: $([ -p "$work/pipe" ] && echo yes || echo no): $err"
     fi
 
+    # "-" is standard output, not a file of that name (run from $work)
+    abs=$(cd "$(dirname "$canopy")" && pwd)/$(basename "$canopy")
+    (cd "$work" && "$abs" sweep scene.ini --loads 0.2:0.4:3 --out - --quiet >dash.out 2>dash.err)
+    rc=$?
+    if [ "$rc" -eq 0 ] && [ ! -e "$work/-" ] && [ "$(grep -cv '^#' "$work/dash.out")" -eq 3 ]; then
+        pass sweep_out_dash_should_write_standard_output
+    else
+        fail sweep_out_dash_should_write_standard_output \
+            "exit status $rc, a file '-': $([ -e "$work/-" ] && echo yes || echo no): $(cat "$work/dash.err")"
+    fi
+
     run sweep "$work/scene.ini" --loads 0.2:0.4:3 --out "$work/sweep.dat" --quiet
     if [ "$rc" -eq 0 ] && [ -f "$work/sweep.dat" ] &&
         head -n 1 "$work/sweep.dat" | grep -q '^# P p lambda_theta0 wrinkle_fraction max_Ns max_Ntheta max_lambda_s max_lambda_theta top_height max_rbar zones' &&
