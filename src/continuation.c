@@ -973,7 +973,9 @@ static int continue_to(canopy_solver *S, double P, int *folded)
         }
         memcpy(g.s, S->held.sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
         predict(S, Pn, &g);
+        S->held.step = 1;
         int r = solve_and_hold(S, &g, step_iterations(S));
+        S->held.step = 0;
         if (r >= 0) {
             /* downwards a split may be tried again once a step as long as
                the one that failed before it succeeds: near a turning point

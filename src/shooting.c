@@ -90,7 +90,7 @@ struct shooter {
        d(lambda_theta0, p), the max-norms of the scaled residuals of the first
        and of the last evaluation of the solve */
     int seg;
-    double d0[2][3], fn_first, fn_last;
+    double d0[2][3], fn_first, fn_last, fn_min;
     /* quick_newton: the estimate of ||f(u + du)|| / ||f(u)||^2 from the
        last step checked by an evaluation at its end, for its number of
        segments and rtol (quad 0: none), the first steps accepted by it
@@ -270,6 +270,18 @@ int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol,
     return 1;
 }
 
+/* A continuation step's solve (held.step) whose residual has not fallen
+   STAGNANT_DROP times below the first after STAGNANT_EVALS evaluations
+   (failed shots among them) gives up: a predictor that far from the root is
+   cheaper to replace with a shorter step or more segments (continue_to)
+   than KINSOL's line search is to follow to step_iterations (a failed step
+   on parabolic_hole at P = 0.003 took 41 evaluations of 8 segments, 25 k
+   ODE steps, its residual between 0.24 and 1.3 throughout). Random seeds
+   1:150, 5001:5150, 151:500: the same outcomes, ODE steps -2.5 %, -9.5 %,
+   -4.8 %. */
+#define STAGNANT_EVALS 6
+#define STAGNANT_DROP 0.1
+
 static int shooting_system(void *user, const double *v, double *f, double *jac)
 {
     shooter *sh = user;
@@ -364,8 +376,14 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     double fn = 0.0;
     for (int i = 0; i < N; i++)
         fn = fmax(fn, fabs(f[i]) / sh->fs[i]);
-    if (sh->evals == 1) sh->fn_first = fn;
-    sh->fn_last = fn;
+    if (sh->evals == 1) sh->fn_first = sh->fn_min = fn;
+    sh->fn_last = fn, sh->fn_min = fmin(sh->fn_min, fn);
+    if (S->held.step && sh->evals >= STAGNANT_EVALS &&
+        !(sh->fn_min <= STAGNANT_DROP * sh->fn_first))
+        return set_error(S->shot_err, CANOPY_ENOCONV,
+                         "the continuation step's Newton iteration stagnates (residual %.3g "
+                         "after %d evaluations, %.3g at the first)",
+                         sh->fn_min, sh->evals, sh->fn_first);
     if (jac && sh->fix >= 0) {
         /* the held unknown's column, d f / d u_fix, replaced by d f / d P:
            both lie inside the band (see the head of this file) */

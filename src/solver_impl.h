@@ -45,6 +45,7 @@ typedef struct {
     int warm;  /* a solve from the root of the last one (shooting.c: quick_newton);
                   2: by quick_newton alone (a guess that fails it is dropped) */
     int quick; /* quick_newton in a cold start's last solve (continuation.c: cold_at) */
+    int step;  /* a continuation step's solve: one that stagnates gives up (shooting.c) */
 } held;
 
 struct canopy_solver {
