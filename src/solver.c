@@ -315,24 +315,37 @@ static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, dou
     return CANOPY_SUCCESS;
 }
 
+/* The same canopy with a small hole, and its solver, which apex_start keeps
+   from one load to the next. */
+typedef struct {
+    canopy_scene *hs;
+    canopy_solver *H;
+} hole_canopy;
+
 /* Cold start without a hole (formulation.md section 5): the canopy with a
-   small hole at the same load, solved cold, is the guess for multiple
-   shooting from the apex down. */
-static int apex_cold(canopy_solver *S, double P)
+   small hole at the same load is the guess for multiple shooting from the
+   apex down. It is solved cold at the first load, and at the next ones of
+   apex_start from its root at the last (a continuation, not another cold
+   start from its anchor loads: random apex scenes took 5 cold starts of
+   the hole canopy each from the same anchor). */
+static int apex_cold(canopy_solver *S, hole_canopy *hc, double P)
 {
-    canopy_scene *hs = canopy_scene_clone(S->units.scaled);
-    if (!hs) return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    hs->height = hs->z0 + hs->c * (1.0 - HOLE_FRACTION);
-    hs->P = P;
-    hs->solver.method = METHOD_AUTO;
-    hs->solver.direction = SHOOT_SKIRT;
-    canopy_solver *H = canopy_solver_alloc(hs);
+    if (!hc->hs) {
+        if (!(hc->hs = canopy_scene_clone(S->units.scaled)))
+            return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        hc->hs->height = hc->hs->z0 + hc->hs->c * (1.0 - HOLE_FRACTION);
+        hc->hs->P = P;
+        hc->hs->solver.method = METHOD_AUTO;
+        hc->hs->solver.direction = SHOOT_SKIRT;
+        hc->H = canopy_solver_alloc(hc->hs);
+    }
+    canopy_solver *H = hc->H;
     canopy_result hr;
     canopy_profile *hp = NULL;
     solution g = {0};
     int st;
     if (!H) {
-        st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hs));
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hc->hs));
         goto done;
     }
     st = canopy_solve(H, P, &hr);
@@ -371,16 +384,14 @@ done:
     }
     solution_free(&g);
     canopy_profile_free(hp);
-    canopy_solver_free(H);
-    canopy_scene_free(hs);
     return st;
 }
 
 /* A cold start without a hole at P, else from the nearest load above (in
    factors of 4) where it succeeds, by continuation. */
-static int apex_start(canopy_solver *S, double P)
+static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
 {
-    int st = apex_cold(S, P);
+    int st = apex_cold(S, hc, P);
     if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     char first[ERRMSG_LEN];
     snprintf(first, sizeof first, "%s", S->errmsg);
@@ -393,7 +404,7 @@ static int apex_start(canopy_solver *S, double P)
            lower limit load of its own); k > 0: above */
         double Pa = k <= 0 ? below * pow(0.5, k + APEX_ANCHORS_DOWN) : P * pow(4.0, k);
         S->held.limit_load = NAN;
-        if (apex_cold(S, Pa) != CANOPY_SUCCESS) continue;
+        if (apex_cold(S, hc, Pa) != CANOPY_SUCCESS) continue;
         st = continuation_reach(S, P);
         if (st == CANOPY_SUCCESS || st == CANOPY_ELIMIT || st == CANOPY_ENOMEM) return st;
         if (k > 0) break;
@@ -401,6 +412,15 @@ static int apex_start(canopy_solver *S, double P)
     S->held.limit_load = NAN;
     drop_solution(S);
     return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
+}
+
+static int apex_start(canopy_solver *S, double P)
+{
+    hole_canopy hc = {0};
+    int st = apex_start_with(S, &hc, P);
+    canopy_solver_free(hc.H);
+    canopy_scene_free(hc.hs);
+    return st;
 }
 
 /* ---- solving -------------------------------------------------------------------- */
