@@ -36,8 +36,8 @@ struct newton {
     double *cache_f; /* and the residuals there */
     int cache_valid;
     int primed; /* newton_prime evaluated at cache_u for the next solve */
-    /* an evaluation set aside (newton_keep), with its Jacobian */
-    double *keep_u, *keep_f, *keep_jac;
+    /* an evaluation set aside (newton_keep): u, then f, and its Jacobian */
+    double *keep_u, *keep_jac;
     int keep_valid, keep_fresh; /* fresh: no newton_prime since */
     int last_fail;              /* status of the last failed evaluation */
 };
@@ -47,7 +47,7 @@ static void swap_kept(newton *nw)
 {
     double *t = nw->cache_u;
     nw->cache_u = nw->keep_u, nw->keep_u = t;
-    nw->cache_f = nw->cache_u + nw->n, nw->keep_f = nw->keep_u + nw->n;
+    nw->cache_f = nw->cache_u + nw->n;
     t = nw->jac, nw->jac = nw->keep_jac, nw->keep_jac = t;
     int v = nw->cache_valid;
     nw->cache_valid = nw->keep_valid, nw->keep_valid = v;
@@ -124,7 +124,7 @@ newton *newton_alloc(int n, int mu, int ml, char *err)
     nw->cache_u = calloc(2 * (size_t)n, sizeof(double));
     nw->keep_u = calloc(2 * (size_t)n, sizeof(double));
     if (!nw->jac || !nw->cache_u || !nw->keep_jac || !nw->keep_u) goto fail;
-    nw->cache_f = nw->cache_u + n, nw->keep_f = nw->keep_u + n;
+    nw->cache_f = nw->cache_u + n;
     if (compat_context_create(&nw->ctx) != 0) goto fail;
     nw->u = N_VNew_Serial(n, nw->ctx);
     nw->uscale = N_VNew_Serial(n, nw->ctx);

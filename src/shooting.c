@@ -87,12 +87,11 @@ struct shooter {
     double u0;   /* its value */
     double sens; /* sensitivity of the ring condition at the last root (one segment) */
     /* this evaluation: the segment being integrated, d(rb, phb, F)(s_0) /
-       d(lambda_theta0, p), the max-norms of the scaled residuals of the first
-       and of the last evaluation of the solve */
+       d(lambda_theta0, p); the max-norms of the scaled residuals of the first
+       evaluation of the solve that succeeded, of the last and the least
+       (STAGNANT_EVALS) */
     int seg;
-    double d0[2][3], fn_first, fn_last;
-    double fn_start, fn_min; /* the first and the least of this solve's evaluations that
-                                succeeded (STAGNANT_EVALS) */
+    double d0[2][3], fn_first, fn_last, fn_min;
     /* quick_newton: the estimate of ||f(u + du)|| / ||f(u)||^2 from the
        last step checked by an evaluation at its end, for its number of
        segments and rtol (quad 0: none), the first steps accepted by it
@@ -378,15 +377,14 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     double fn = 0.0;
     for (int i = 0; i < N; i++)
         fn = fmax(fn, fabs(f[i]) / sh->fs[i]);
-    if (sh->evals == 1) sh->fn_first = fn;
-    if (!(sh->fn_start > 0.0)) sh->fn_start = sh->fn_min = fn;
+    if (!(sh->fn_first > 0.0)) sh->fn_first = sh->fn_min = fn;
     sh->fn_last = fn, sh->fn_min = fmin(sh->fn_min, fn);
     if (S->held.step && sh->evals >= STAGNANT_EVALS &&
-        !(sh->fn_min <= STAGNANT_DROP * sh->fn_start))
+        !(sh->fn_min <= STAGNANT_DROP * sh->fn_first))
         return set_error(S->shot_err, CANOPY_ENOCONV,
                          "the continuation step's Newton iteration stagnates (residual %.3g "
                          "after %d evaluations, %.3g at the first)",
-                         sh->fn_min, sh->evals, sh->fn_start);
+                         sh->fn_min, sh->evals, sh->fn_first);
     if (jac && sh->fix >= 0) {
         /* the held unknown's column, d f / d u_fix, replaced by d f / d P:
            both lie inside the band (see the head of this file) */
@@ -736,7 +734,7 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
     *iters = 0;
     if (st != CANOPY_SUCCESS) return st;
     sh->S = S, sh->sol = sol, sh->fix = fix, sh->u0 = fix >= 0 ? sol->u[fix] : 0.0, sh->evals = 0;
-    sh->fn_start = 0.0;
+    sh->fn_first = 0.0;
     const double P = sol->P, ps = pressure_scale(S, P), Fs = P / (2.0 * M_PI);
     double *v = malloc((size_t)N * sizeof *v), fnorm;
     if (!v) return set_error(err, CANOPY_ENOMEM, "out of memory");
