@@ -73,8 +73,16 @@
 /* Anchor search: loads just above the target (whether single shooting
    resolves the ring condition varies from load to load near its limit),
    then loads of the order of the scene's own unit E L (strains of order 0.1
-   to 1, where single shooting is best conditioned), then just below. */
-static const double ANCHOR_NEAR[] = {2.0, 4.0, 0.5, 0.25};
+   to 1, where single shooting is best conditioned), then just below. Above
+   the target 4 times it comes first: a load that single shooting cannot
+   resolve is seldom brought within reach by doubling it (parabolic_hole:
+   slope 8.9e7 at P = 0.0025, 5.2e7 at twice it, both beyond reach, 3e6 at
+   4 times it), and the bracket of an anchor that fails costs as much as one
+   that succeeds. Against 2 first, random seeds 1:500 and 5001:5150: ODE
+   steps -0.5 to -0.7 % in all, 66 scenes 1-56 % fewer, 15 scenes 2-139 %
+   more (seed 325: single shooting from the anchor at 4 times the load,
+   whose first step down fails). */
+static const double ANCHOR_NEAR[] = {4.0, 2.0, 0.5, 0.25};
 /* Below this load (in units of E L) the pressure homotopy tries no lower
    loads (pressure_homotopy). */
 #define ANCHOR_FAR_BELOW (1.0 / 64)
