@@ -89,8 +89,8 @@ struct shooter {
     /* this evaluation: the segment being integrated, d(rb, phb, F)(s_0) /
        d(lambda_theta0, p); the max-norms of the scaled residuals of the first
        evaluation of the solve that succeeded, of the last and the least
-       (STAGNANT_EVALS) */
-    int seg;
+       (STAGNANT_EVALS), and the evaluation that found the least */
+    int seg, evals_min;
     double d0[2][3], fn_first, fn_last, fn_min;
     /* quick_newton: the estimate of ||f(u + du)|| / ||f(u)||^2 from the
        last step checked by an evaluation at its end, for its number of
@@ -279,8 +279,16 @@ int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol,
    on parabolic_hole at P = 0.003 took 41 evaluations of 8 segments, 25 k
    ODE steps, its residual between 0.24 and 1.3 throughout). Random seeds
    1:150, 5001:5150, 151:500: the same outcomes, ODE steps -2.5 %, -9.5 %,
-   -4.8 %. */
+   -4.8 %. It also gives up when STALL_EVALS evaluations in a row find no
+   residual below the least so far: random seed 325 took 73 evaluations of
+   one segment (25 k steps) on a step whose residual fell from 18 to 0.04 in
+   29, then cycled between 0.05 and 15 (KINSOL's line search restarting from
+   the same iterate); 41 with the rule. Seeds 1:500, 5001:5150: no scene
+   worse, 8 scenes 1-33 % fewer steps. (Asking for a tenfold fall in every
+   STAGNANT_EVALS evaluations instead made seeds 1:150 take 22 % more
+   steps: seed 45 1.8 times as many.) */
 #define STAGNANT_EVALS 6
+#define STALL_EVALS 12
 #define STAGNANT_DROP 0.1
 
 static int shooting_system(void *user, const double *v, double *f, double *jac)
@@ -377,12 +385,13 @@ static int shooting_system(void *user, const double *v, double *f, double *jac)
     double fn = 0.0;
     for (int i = 0; i < N; i++)
         fn = fmax(fn, fabs(f[i]) / sh->fs[i]);
-    if (!(sh->fn_first > 0.0)) sh->fn_first = sh->fn_min = fn;
-    sh->fn_last = fn, sh->fn_min = fmin(sh->fn_min, fn);
+    if (!(sh->fn_first > 0.0)) sh->fn_first = sh->fn_min = fn, sh->evals_min = sh->evals;
+    sh->fn_last = fn;
+    if (fn < sh->fn_min) sh->fn_min = fn, sh->evals_min = sh->evals;
     if (S->held.step && sh->evals >= STAGNANT_EVALS &&
-        !(sh->fn_min <= STAGNANT_DROP * sh->fn_first))
+        (!(sh->fn_min <= STAGNANT_DROP * sh->fn_first) || sh->evals - sh->evals_min >= STALL_EVALS))
         return set_error(S->shot_err, CANOPY_ENOCONV,
-                         "the continuation step's Newton iteration stagnates (residual %.3g "
+                         "the continuation step's Newton iteration stagnates (least residual %.3g "
                          "after %d evaluations, %.3g at the first)",
                          sh->fn_min, sh->evals, sh->fn_first);
     if (jac && sh->fix >= 0) {
