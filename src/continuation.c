@@ -797,7 +797,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     enum { NNEAR = sizeof ANCHOR_NEAR / sizeof *ANCHOR_NEAR };
     enum { NA = NNEAR + sizeof ANCHOR_UNITS / sizeof *ANCHOR_UNITS };
     double cand[NA];
-    int nc = 0, tries = 0;
+    int nc = 0, tries = 0, above[NA];
     for (int pass = 0; pass < 3; pass++)
         for (int i = 0; i < (pass == 1 ? NA - NNEAR : NNEAR); i++) {
             double f = pass == 1 ? 0.0 : ANCHOR_NEAR[i];
@@ -807,10 +807,21 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
             int near = fabs(log(Pa / P)) < log(1.5);
             for (int j = 0; j < nc; j++)
                 near = near || fabs(log(Pa / cand[j])) < log(1.5);
-            if (!near) cand[nc++] = Pa;
+            if (!near) above[nc] = pass == 0, cand[nc++] = Pa;
         }
+    double beyond = 0.0; /* the least load above the target beyond reach (0: none) */
     for (int i = 0; i < nc && tries < ANCHOR_CONTINUATIONS; i++) {
-        if (cold_at(S, cand[i], 0, &slope) != CANOPY_SUCCESS) continue;
+        /* a load above the target nearer to it than one that single
+           shooting cannot resolve is not tried: the slope rises towards
+           small loads, as a rule (parabolic_hole P = 0.003: 6.1e7 at the
+           target, 6.2e7 and 7.1e7 at 4 and 2 times it). Random seeds
+           1:500, 5001:5150: the same outcomes, no scene worse, 71 scenes
+           1-38 % fewer ODE steps */
+        if (above[i] && cand[i] < beyond) continue;
+        if (cold_at(S, cand[i], 0, &slope) != CANOPY_SUCCESS) {
+            if (above[i] && isfinite(slope) && unresolvable(S, slope)) beyond = cand[i];
+            continue;
+        }
         tries++;
         /* a long way: more segments per unit of growth */
         h->budget = 0.5 * S->model.set.growth_budget;
