@@ -73,6 +73,29 @@ int apex_values(const canopy_solver *S, double la, double p0, double *N, double 
     return 0;
 }
 
+double apex_small_load_stretch(const canopy_solver *S, double p0)
+{
+    const geometry *g = &S->model.geo;
+    double zt, rt, ztt, rtt, N, dN;
+    geometry_eval(g, g->t1, NULL, NULL, &zt, &rt, &ztt, &rtt);
+    const double k0 = fabs(zt * rtt - rt * ztt) / pow(zt * zt + rt * rt, 1.5);
+    const double pa = p0 * pressure_shape(&S->model.pr, 1.0);
+    if (!(k0 > 0.0) || !isfinite(k0) || !(pa > 0.0)) return NAN;
+    /* Newton on N(la) = pa la^2 / (2 k0) from la = 1 + that N in units of
+       the modulus */
+    double la = 1.0 + pa / (2.0 * k0);
+    for (int it = 0; it < 50; it++) {
+        if (apex_stress(&S->model.mat, la, &N, &dN) != 0) return NAN;
+        double f = N - pa * la * la / (2.0 * k0), df = dN - pa * la / k0;
+        if (!(df > 0.0)) return NAN;
+        double d = f / df;
+        la -= d;
+        if (!(la > 1.0)) return NAN;
+        if (fabs(d) <= 1e-14 * la) return la;
+    }
+    return NAN;
+}
+
 double apex_handover(const canopy_solver *S, double la, double p0)
 {
     double N, kappa, eta;

@@ -366,10 +366,19 @@ static int apex_cold(canopy_solver *S, hole_canopy *hc, double P)
         goto done;
     }
     /* the small-load balance P = pi p (rb0^2 - rE^2) without the hole gives
-       p; the stretch at the ring approximates lambda_a */
+       p; the stretch at the ring approximates lambda_a, but at small loads,
+       where N_s at the ring of the hole falls far below the apex stress
+       (formulation.md section 3), that of the Laplace law on the undeformed
+       apex does better: with lambda_s(E) = 1 + 3e-7 of the hole, a random
+       scene's cap (seed 10, P = 1.5e-5 E L) was curled and its hand-over
+       point 1e-6 from the apex, and every shot from it stalled there.
+       Random apex scenes (111 of seeds 1:500, 5001:5150): the same
+       outcomes, 38.8 M -> 17.5 M ODE steps, 3 scenes 2-12 % more. */
     double rb0 = hp->rbar[0], rEh = hp->rbar[hp->count - 1];
     double la = hp->lambda_s[hp->count - 1];
     double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
+    double la0 = apex_small_load_stretch(S, p);
+    if (la0 > la) la = la0;
     st = apex_layout(S, hp, P, la, p, &g);
     if (st != CANOPY_SUCCESS) goto done;
     drop_solution(S);

@@ -128,6 +128,25 @@ START_TEST(the_apex_should_be_isotropic_and_obey_the_laplace_law)
 }
 END_TEST
 
+/* The small-load limit of the apex: the deformed cap is the undeformed one
+   stretched, kappa_a lambda_a -> kappa_0 = c / R^2 (the ellipse's apex), with
+   a difference of the order of the strain (the Laplace law on kappa_0 is
+   the cold start's guess of lambda_a at small loads, solver.c). */
+START_TEST(the_apex_curvature_should_tend_to_the_undeformed_one_at_small_loads)
+{
+    const double k0 = 2.0 / (3.3 * 3.3);
+    double prev = INFINITY;
+    for (double P = 0.01; P > 5e-4; P *= 0.1) {
+        canopy_result r = solve_apex(P, NULL, NULL, NULL);
+        double e = fabs(r.apex_curvature * r.apex_stretch / k0 - 1.0);
+        ck_assert_msg(e < 20.0 * (r.apex_stretch - 1.0),
+                      "P = %g: kappa_a lambda_a / kappa_0 - 1 = %.3g", P, e);
+        ck_assert_msg(e < prev / 8.0, "P = %g: %.3g after %.3g", P, e, prev);
+        prev = e;
+    }
+}
+END_TEST
+
 /* The cap is exact in the limit apex_eps_phi -> 0: the changes in p and
    lambda_a shrink at least quadratically as apex_eps_phi falls (measured at
    rtol = 1e-11, so that the integration does not mask them), and the default
@@ -229,6 +248,7 @@ int main(void)
     tcase_add_test(tc, cold_apex_solves_at_small_loads_should_balance_every_cap);
     tcase_add_test(tc, the_apex_should_be_isotropic_and_obey_the_laplace_law);
     tcase_add_test(tc, the_apex_cap_error_should_vanish_as_eps_phi_tends_to_zero);
+    tcase_add_test(tc, the_apex_curvature_should_tend_to_the_undeformed_one_at_small_loads);
     tcase_add_test(tc, a_shrinking_hole_should_tend_to_the_apex_solution);
     tcase_add_test(tc, the_apex_solution_should_be_smooth_in_the_load);
     tcase_add_test(tc, an_apex_on_a_non_elliptic_shape_should_be_rejected);
