@@ -312,6 +312,11 @@ void newton_restore(newton *nw)
     if (nw->keep_valid) swap_kept(nw), nw->primed = 1;
 }
 
+void newton_forget(newton *nw)
+{
+    nw->cache_valid = nw->primed = nw->keep_valid = nw->keep_fresh = 0;
+}
+
 void newton_move_jacobian(newton *nw, const double *u)
 {
     memcpy(nw->cache_u, u, (size_t)nw->n * sizeof(double));

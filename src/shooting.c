@@ -723,6 +723,11 @@ static int quick_newton(canopy_solver *S, shooter *sh, solution *sol, double *v,
     return done;
 }
 
+void shoot_forget(shooter *sh)
+{
+    if (sh && sh->nw) newton_forget(sh->nw);
+}
+
 size_t shoot_record_points(const shooter *sh)
 {
     return sh ? sh->nsout : 0;

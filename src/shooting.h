@@ -42,6 +42,10 @@ int shoot_solve(canopy_solver *S, shooter *sh, solution *sol, int fix, int max_i
 int shoot_replay(const canopy_solver *S, const shooter *sh, const solution *sol, int extrema,
                  sample_fn fn, void *user, double *yend);
 size_t shoot_record_points(const shooter *sh);
+/* Forgets the evaluations of the shooting equations made so far: the next
+   solve evaluates afresh even from the same unknowns (after a change of the
+   tolerances, which changes the system; the records carry their own). */
+void shoot_forget(shooter *sh);
 /* The residual predicted for the record shoot_replay would replay for sol,
    when a one-step acceptance made it (shooting.c), else 0. */
 double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol);

@@ -228,6 +228,7 @@ double canopy_solver_limit_load(const canopy_solver *S)
 static int set_tolerances(canopy_solver *S, double rtol, double atol)
 {
     S->model.set.rtol = rtol, S->model.set.atol = atol;
+    shoot_forget(S->held.sh);
     if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     return CANOPY_SUCCESS;

@@ -225,6 +225,40 @@ START_TEST(loose_tolerances_should_solve_within_100_rtol_of_the_default)
 }
 END_TEST
 
+/* Tolerance proportionality at loose tolerances, the results along the
+   meridian included: p, lambda_theta0 and max N_s of cold solves within
+   10 rtol of those at rtol 1e-11 (issue #13, goal 4). A cold start at
+   rtol > 1e-8 solves at 1e-8 and then again at rtol; that second solve
+   once took the last evaluation at 1e-8 for one at rtol, so the results
+   came from the 1e-8 root integrated at rtol, whose end conditions it
+   misses (single shooting amplifies the integration error by the
+   conditioning): max N_s at P = 0.3 was 290 rtol off at rtol 1e-4. */
+START_TEST(loose_tolerances_should_keep_results_within_10_rtol)
+{
+    const double loads[] = {0.3, 1.0};
+    const char *tols[][2] = {{"1e-3", "1e-5"}, {"1e-4", "1e-6"}, {"1e-5", "1e-7"}};
+    for (int i = 0; i < 2; i++) {
+        canopy_scene *sc = scene_of(PARABOLIC);
+        set(sc, "solver.rtol", "1e-11");
+        set(sc, "solver.atol", "1e-13");
+        canopy_result ref = solve_once(sc, loads[i]);
+        for (int k = 0; k < 3; k++) {
+            set(sc, "solver.rtol", tols[k][0]);
+            set(sc, "solver.atol", tols[k][1]);
+            canopy_result r = solve_once(sc, loads[i]);
+            double bound = 10.0 * atof(tols[k][0]);
+            double ep = fabs(r.pressure / ref.pressure - 1.0);
+            double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
+            double en = fabs(r.max_Ns / ref.max_Ns - 1.0);
+            ck_assert_msg(ep <= bound && el <= bound && en <= bound,
+                          "P = %g, rtol %s: errors of p %.3g, lambda_theta0 %.3g, max N_s %.3g",
+                          loads[i], tols[k][0], ep, el, en);
+        }
+        canopy_scene_free(sc);
+    }
+}
+END_TEST
+
 /* Two independent routes: shooting from the skirt up and from the ring down
    (unknowns F_E, p) solve different discretised problems; they agree to the
    tolerance. */
@@ -542,6 +576,7 @@ static Suite *solver_suite(void)
     tcase_add_test(num, pressure_and_skirt_stretch_should_converge_as_rtol_tightens);
     tcase_add_test(num, pressure_and_skirt_stretch_should_be_within_rtol);
     tcase_add_test(num, loose_tolerances_should_solve_within_100_rtol_of_the_default);
+    tcase_add_test(num, loose_tolerances_should_keep_results_within_10_rtol);
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
