@@ -424,10 +424,67 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
     return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
 }
 
+/* At small strains the canopy without a hole starts from its small-load
+   limit instead of the canopy with a small hole: the undeformed meridian
+   stretched by lambda_a of the Laplace law on the undeformed apex
+   (apex_small_load_stretch), F from the axial balance of the cap above each
+   circle, 2 pi F sin(phibar) = pi p rb^2 (formulation.md section 4, identity
+   4), p its small-load value. The hole canopy is the hard part there: its
+   own cold start at such loads lies beyond single shooting's reach and goes
+   the long way from an anchor load (random seed 10: 287 k of the 388 k ODE
+   steps). Random apex scenes (111 of seeds 1:500, 5001:5150): with strains
+   lambda_a - 1 <= SMALL_STRAIN, 17.5 M -> 4.4 M steps, 68 scenes fewer (by
+   up to 50 times), 10 more (by 1-44 %, seed 370 3.9 times: it converges
+   slowly from this guess); above 1 % the guess did worse than the hole's
+   in 14 of 21 scenes (any threshold from 1e-3 to 3e-2 gave -67 to -76 %).
+   The same roots (p within 1e-10). */
+#define SMALL_STRAIN 1e-2
+
+static int apex_small_load_start(canopy_solver *S, double P)
+{
+    enum { M = 2001 };
+    const geometry *geo = &S->model.geo;
+    const double p = pressure_scale(S, P), la = apex_small_load_stretch(S, p);
+    double Na, ka;
+    if (!(la - 1.0 <= SMALL_STRAIN) || apex_values(S, la, p, &Na, &ka) != 0) return CANOPY_ENOCONV;
+    canopy_profile *hp = calloc(1, sizeof *hp);
+    if (hp) {
+        hp->s = malloc(M * sizeof(double)), hp->r = malloc(M * sizeof(double));
+        hp->rbar = malloc(M * sizeof(double)), hp->phibar = malloc(M * sizeof(double));
+        hp->Ns = malloc(M * sizeof(double));
+    }
+    if (!hp || !hp->s || !hp->r || !hp->rbar || !hp->phibar || !hp->Ns) {
+        canopy_profile_free(hp);
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    /* the guess as a profile from C up to the apex (apex_guess reads s, r,
+       rbar, phibar and N_s) */
+    hp->count = M;
+    for (size_t i = 0; i < M; i++) {
+        double s = geo->S * (double)i / (M - 1), r, zt, rt;
+        geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
+        double rb = la * r, phb = atan2(zt, -rt), sn = sin(phb);
+        hp->s[i] = s, hp->r[i] = r, hp->rbar[i] = rb, hp->phibar[i] = phb;
+        /* at the apex itself (and within rounding of it) N_a */
+        hp->Ns[i] = sn > 1e-9 && r > 0.0 ? p * rb * rb / (2.0 * sn * r) : Na;
+    }
+    solution g = {0};
+    int st = apex_layout(S, hp, P, la, p, &g);
+    canopy_profile_free(hp);
+    if (st == CANOPY_SUCCESS) {
+        drop_solution(S);
+        st = continuation_hold(S, &g);
+    }
+    solution_free(&g);
+    return st;
+}
+
 static int apex_start(canopy_solver *S, double P)
 {
+    int st = apex_small_load_start(S, P);
+    if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     hole_canopy hc = {0};
-    int st = apex_start_with(S, &hc, P);
+    st = apex_start_with(S, &hc, P);
     canopy_solver_free(hc.H);
     canopy_scene_free(hc.hs);
     return st;
