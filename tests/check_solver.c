@@ -167,6 +167,31 @@ START_TEST(pressure_and_skirt_stretch_should_converge_as_rtol_tightens)
 }
 END_TEST
 
+/* Cold solves of parabolic_hole at load P at each of the n tolerances tols
+   (rtol, atol) against one at ref_rtol, ref_atol: p and lambda_theta0 (and,
+   with max_ns, max N_s) within factor rtol. */
+static void check_within_rtol(double P, const char *ref_rtol, const char *ref_atol,
+                              const char *tols[][2], int n, double factor, int max_ns)
+{
+    canopy_scene *sc = scene_of(PARABOLIC);
+    set(sc, "solver.rtol", ref_rtol);
+    set(sc, "solver.atol", ref_atol);
+    canopy_result ref = solve_once(sc, P);
+    for (int k = 0; k < n; k++) {
+        set(sc, "solver.rtol", tols[k][0]);
+        set(sc, "solver.atol", tols[k][1]);
+        canopy_result r = solve_once(sc, P);
+        double bound = factor * atof(tols[k][0]);
+        double ep = fabs(r.pressure / ref.pressure - 1.0);
+        double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
+        double en = max_ns ? fabs(r.max_Ns / ref.max_Ns - 1.0) : 0.0;
+        ck_assert_msg(ep <= bound && el <= bound && en <= bound,
+                      "P = %g, rtol %s: errors of p %.3g, lambda_theta0 %.3g, max N_s %.3g", P,
+                      tols[k][0], ep, el, en);
+    }
+    canopy_scene_free(sc);
+}
+
 /* Tolerance proportionality of the two unknowns on parabolic_hole: within
    rtol (atol = rtol / 100) of the values at rtol 1e-12, cold, at small,
    medium and large loads. The pressure of the shooting alone was 1.1 rtol
@@ -176,24 +201,8 @@ START_TEST(pressure_and_skirt_stretch_should_be_within_rtol)
 {
     const double loads[] = {0.1, 0.4, 1.0};
     const char *tols[][2] = {{"1e-6", "1e-8"}, {"1e-8", "1e-10"}};
-    for (int i = 0; i < 3; i++) {
-        canopy_scene *sc = scene_of(PARABOLIC);
-        set(sc, "solver.rtol", "1e-12");
-        set(sc, "solver.atol", "1e-14");
-        canopy_result ref = solve_once(sc, loads[i]);
-        for (int k = 0; k < 2; k++) {
-            set(sc, "solver.rtol", tols[k][0]);
-            set(sc, "solver.atol", tols[k][1]);
-            canopy_result r = solve_once(sc, loads[i]);
-            double rtol = atof(tols[k][0]);
-            double ep = fabs(r.pressure / ref.pressure - 1.0);
-            double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
-            ck_assert_msg(ep <= rtol && el <= rtol,
-                          "P = %g, rtol %s: errors of p %.3g and lambda_theta0 %.3g", loads[i],
-                          tols[k][0], ep, el);
-        }
-        canopy_scene_free(sc);
-    }
+    for (int i = 0; i < 3; i++)
+        check_within_rtol(loads[i], "1e-12", "1e-14", tols, 2, 1.0, 0);
 }
 END_TEST
 
@@ -237,25 +246,8 @@ START_TEST(loose_tolerances_should_keep_results_within_10_rtol)
 {
     const double loads[] = {0.3, 1.0};
     const char *tols[][2] = {{"1e-3", "1e-5"}, {"1e-4", "1e-6"}, {"1e-5", "1e-7"}};
-    for (int i = 0; i < 2; i++) {
-        canopy_scene *sc = scene_of(PARABOLIC);
-        set(sc, "solver.rtol", "1e-11");
-        set(sc, "solver.atol", "1e-13");
-        canopy_result ref = solve_once(sc, loads[i]);
-        for (int k = 0; k < 3; k++) {
-            set(sc, "solver.rtol", tols[k][0]);
-            set(sc, "solver.atol", tols[k][1]);
-            canopy_result r = solve_once(sc, loads[i]);
-            double bound = 10.0 * atof(tols[k][0]);
-            double ep = fabs(r.pressure / ref.pressure - 1.0);
-            double el = fabs(r.lambda_theta0 / ref.lambda_theta0 - 1.0);
-            double en = fabs(r.max_Ns / ref.max_Ns - 1.0);
-            ck_assert_msg(ep <= bound && el <= bound && en <= bound,
-                          "P = %g, rtol %s: errors of p %.3g, lambda_theta0 %.3g, max N_s %.3g",
-                          loads[i], tols[k][0], ep, el, en);
-        }
-        canopy_scene_free(sc);
-    }
+    for (int i = 0; i < 2; i++)
+        check_within_rtol(loads[i], "1e-11", "1e-13", tols, 3, 10.0, 1);
 }
 END_TEST
 
