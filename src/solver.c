@@ -437,10 +437,14 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
    up to 50 times), 10 more (by 1-44 %, seed 370 3.9 times: it converges
    slowly from this guess); above 1 % the guess did worse than the hole's
    in 14 of 21 scenes (any threshold from 1e-3 to 3e-2 gave -67 to -76 %).
-   The same roots (p within 1e-10). */
+   The same roots (p within 1e-10). With a pressure table the balance is
+   taken with its shape first, then as if the pressure were uniform: of
+   the 25 apex scenes with tables that start so, 16 took fewer steps than
+   with the uniform balance alone (5148: 796 k -> 87 k), 9 more (1.05-2.1
+   times); apex scenes 4.4 M -> 3.0 M steps. */
 #define SMALL_STRAIN 1e-2
 
-static int apex_small_load_start(canopy_solver *S, double P)
+static int apex_small_load_start(canopy_solver *S, double P, int shaped)
 {
     enum { M = 2001 };
     const geometry *geo = &S->model.geo;
@@ -463,10 +467,19 @@ static int apex_small_load_start(canopy_solver *S, double P)
     for (size_t i = 0; i < M; i++) {
         double s = geo->S * (double)i / (M - 1), r, zt, rt;
         geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
-        double rb = la * r, phb = atan2(zt, -rt), sn = sin(phb);
-        hp->s[i] = s, hp->r[i] = r, hp->rbar[i] = rb, hp->phibar[i] = phb;
-        /* at the apex itself (and within rounding of it) N_a */
-        hp->Ns[i] = sn > 1e-9 && r > 0.0 ? p * rb * rb / (2.0 * sn * r) : Na;
+        hp->s[i] = s, hp->r[i] = r, hp->rbar[i] = la * r, hp->phibar[i] = atan2(zt, -rt);
+    }
+    /* F sin(phibar) = I / (2 pi): I the axial resultant of the pressure on
+       the cap above, with its shape (shaped) or as if it were uniform,
+       pi p rb^2; at the apex itself (and within rounding of it) N_s = N_a */
+    double I = 0.0, gprev = 0.0;
+    for (size_t i = M; i-- > 0;) {
+        double g = pressure_shape(&S->model.pr, hp->s[i] / geo->S) * hp->r[i];
+        if (i + 1 < M) I += 0.5 * (g + gprev) * (hp->r[i] - hp->r[i + 1]);
+        gprev = g;
+        double sn = sin(hp->phibar[i]), rb = hp->rbar[i], r = hp->r[i];
+        double F2r = shaped ? 2.0 * p * la * la * I : p * rb * rb;
+        hp->Ns[i] = sn > 1e-9 && r > 0.0 ? F2r / (2.0 * sn * r) : Na;
     }
     solution g = {0};
     int st = apex_layout(S, hp, P, la, p, &g);
@@ -481,8 +494,12 @@ static int apex_small_load_start(canopy_solver *S, double P)
 
 static int apex_start(canopy_solver *S, double P)
 {
-    int st = apex_small_load_start(S, P);
-    if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
+    /* a pressure shape: the balance with it first, then as if uniform */
+    int st = CANOPY_ENOCONV;
+    for (int shaped = S->model.pr.dist != PRES_UNIFORM; shaped >= 0; shaped--) {
+        st = apex_small_load_start(S, P, shaped);
+        if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
+    }
     hole_canopy hc = {0};
     st = apex_start_with(S, &hc, P);
     canopy_solver_free(hc.H);
