@@ -437,11 +437,14 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
    up to 50 times), 10 more (by 1-44 %, seed 370 3.9 times: it converges
    slowly from this guess); above 1 % the guess did worse than the hole's
    in 14 of 21 scenes (any threshold from 1e-3 to 3e-2 gave -67 to -76 %).
-   The same roots (p within 1e-10). With a pressure table the balance is
-   taken with its shape first, then as if the pressure were uniform: of
-   the 25 apex scenes with tables that start so, 16 took fewer steps than
-   with the uniform balance alone (5148: 796 k -> 87 k), 9 more (1.05-2.1
-   times); apex scenes 4.4 M -> 3.0 M steps. */
+   The same roots (p within 1e-10). With a pressure table the balance
+   taken as if the pressure were uniform is tried first, then the one with
+   its shape: 4 of the 111 scenes fail the first and start from the second
+   (5148: 796 k -> 136 k steps, 5057: 200 k -> 15 k), 2 fail both (1.2
+   times the steps); apex scenes 4.4 M -> 3.2 M steps. The shaped balance
+   first gave 3.0 M there, but on the held-out seeds 501:650 and 5151:5300
+   it made 10 scenes dearer and 6 cheaper (599: 99 k -> 287 k); this order
+   changes one of them, 620: 61 k -> 20 k. */
 #define SMALL_STRAIN 1e-2
 
 static int apex_small_load_start(canopy_solver *S, double P, int shaped)
@@ -494,9 +497,9 @@ static int apex_small_load_start(canopy_solver *S, double P, int shaped)
 
 static int apex_start(canopy_solver *S, double P)
 {
-    /* a pressure shape: the balance with it first, then as if uniform */
+    /* the balance as if the pressure were uniform, then with its shape */
     int st = CANOPY_ENOCONV;
-    for (int shaped = S->model.pr.dist != PRES_UNIFORM; shaped >= 0; shaped--) {
+    for (int shaped = 0; shaped <= (S->model.pr.dist != PRES_UNIFORM); shaped++) {
         st = apex_small_load_start(S, P, shaped);
         if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     }
