@@ -54,8 +54,8 @@ void newton_move_jacobian(newton *nw, const double *u);
    with, and sets aside the one it replaces: an evaluation of either u is
    not made again. */
 void newton_keep(newton *nw);
+void newton_restore(newton *nw);
 /* Forgets every evaluation made so far (the system has changed). */
 void newton_forget(newton *nw);
-void newton_restore(newton *nw);
 
 #endif /* CANOPY_NEWTON_H */

@@ -316,6 +316,21 @@ static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, dou
     return CANOPY_SUCCESS;
 }
 
+/* The held root of the canopy without a hole from the guess hp (apex_layout
+   on it, then Newton). */
+static int apex_hold_guess(canopy_solver *S, const canopy_profile *hp, double P, double la,
+                           double p)
+{
+    solution g = {0};
+    int st = apex_layout(S, hp, P, la, p, &g);
+    if (st == CANOPY_SUCCESS) {
+        drop_solution(S);
+        st = continuation_hold(S, &g);
+    }
+    solution_free(&g);
+    return st;
+}
+
 /* The same canopy with a small hole, and its solver, which apex_start keeps
    from one load to the next. */
 typedef struct {
@@ -343,7 +358,6 @@ static int apex_cold(canopy_solver *S, hole_canopy *hc, double P)
     canopy_solver *H = hc->H;
     canopy_result hr;
     canopy_profile *hp = NULL;
-    solution g = {0};
     int st;
     if (!H) {
         st = set_error(S->errmsg, CANOPY_ENOCONV, "apex start: %s", canopy_scene_errmsg(hc->hs));
@@ -380,10 +394,7 @@ static int apex_cold(canopy_solver *S, hole_canopy *hc, double P)
     double p = hr.pressure * (rb0 * rb0 - rEh * rEh) / (rb0 * rb0);
     double la0 = apex_small_load_stretch(S, p);
     if (la0 > la) la = la0;
-    st = apex_layout(S, hp, P, la, p, &g);
-    if (st != CANOPY_SUCCESS) goto done;
-    drop_solution(S);
-    st = continuation_hold(S, &g);
+    st = apex_hold_guess(S, hp, P, la, p);
 done:
     if (H) {
         /* the work of the canopy with a hole counts as this solve's */
@@ -392,7 +403,6 @@ done:
         meridian_add_stats(S->model.mer, nrhs, nsteps, nshots);
         S->held.newton_iterations += H->held.newton_iterations;
     }
-    solution_free(&g);
     canopy_profile_free(hp);
     return st;
 }
@@ -447,7 +457,7 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
    changes one of them, 620: 61 k -> 20 k. */
 #define SMALL_STRAIN 1e-2
 
-static int apex_small_load_start(canopy_solver *S, double P, int shaped)
+static int apex_small_load_start(canopy_solver *S, double P)
 {
     enum { M = 2001 };
     const geometry *geo = &S->model.geo;
@@ -473,36 +483,31 @@ static int apex_small_load_start(canopy_solver *S, double P, int shaped)
         hp->s[i] = s, hp->r[i] = r, hp->rbar[i] = la * r, hp->phibar[i] = atan2(zt, -rt);
     }
     /* F sin(phibar) = I / (2 pi): I the axial resultant of the pressure on
-       the cap above, with its shape (shaped) or as if it were uniform,
-       pi p rb^2; at the apex itself (and within rounding of it) N_s = N_a */
-    double I = 0.0, gprev = 0.0;
-    for (size_t i = M; i-- > 0;) {
-        double g = pressure_shape(&S->model.pr, hp->s[i] / geo->S) * hp->r[i];
-        if (i + 1 < M) I += 0.5 * (g + gprev) * (hp->r[i] - hp->r[i + 1]);
-        gprev = g;
-        double sn = sin(hp->phibar[i]), rb = hp->rbar[i], r = hp->r[i];
-        double F2r = shaped ? 2.0 * p * la * la * I : p * rb * rb;
-        hp->Ns[i] = sn > 1e-9 && r > 0.0 ? F2r / (2.0 * sn * r) : Na;
+       the cap above, first as if the pressure were uniform, pi p rb^2, then
+       (a pressure shape) with its shape; at the apex itself (and within
+       rounding of it) N_s = N_a */
+    int st = CANOPY_ENOCONV;
+    for (int shaped = 0; shaped <= (S->model.pr.dist != PRES_UNIFORM); shaped++) {
+        double I = 0.0, gprev = 0.0;
+        for (size_t i = M; i-- > 0;) {
+            double g = pressure_shape(&S->model.pr, hp->s[i] / geo->S) * hp->r[i];
+            if (i + 1 < M) I += 0.5 * (g + gprev) * (hp->r[i] - hp->r[i + 1]);
+            gprev = g;
+            double sn = sin(hp->phibar[i]), rb = hp->rbar[i], r = hp->r[i];
+            double F2r = shaped ? 2.0 * p * la * la * I : p * rb * rb;
+            hp->Ns[i] = sn > 1e-9 && r > 0.0 ? F2r / (2.0 * sn * r) : Na;
+        }
+        st = apex_hold_guess(S, hp, P, la, p);
+        if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) break;
     }
-    solution g = {0};
-    int st = apex_layout(S, hp, P, la, p, &g);
     canopy_profile_free(hp);
-    if (st == CANOPY_SUCCESS) {
-        drop_solution(S);
-        st = continuation_hold(S, &g);
-    }
-    solution_free(&g);
     return st;
 }
 
 static int apex_start(canopy_solver *S, double P)
 {
-    /* the balance as if the pressure were uniform, then with its shape */
-    int st = CANOPY_ENOCONV;
-    for (int shaped = 0; shaped <= (S->model.pr.dist != PRES_UNIFORM); shaped++) {
-        st = apex_small_load_start(S, P, shaped);
-        if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
-    }
+    int st = apex_small_load_start(S, P);
+    if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
     hole_canopy hc = {0};
     st = apex_start_with(S, &hc, P);
     canopy_solver_free(hc.H);
