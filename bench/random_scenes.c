@@ -15,10 +15,12 @@
  * markdown section (docs/hard_cases.md, "Random scenes"); --table FILE one
  * line per scene (seed, family, outcome, shots, CPU seconds, defect, ODE
  * steps), to compare two builds seed by seed (the counts are exact, CPU
- * times on a shared machine are not).
+ * times on a shared machine are not). --rtol R solves every scene at
+ * solver.rtol = R, solver.atol = R / 100 instead of the defaults (the cold
+ * start at loose tolerances, solver.c: cold_start).
  *
  * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--table FILE]
- *                      [--quiet]
+ *                      [--rtol R] [--quiet]
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -101,7 +103,26 @@ static void category_of(const scene_run *r, char *out, size_t size)
     out[k] = '\0';
 }
 
-static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
+/* The scene's tolerances: solver.rtol = R and solver.atol = R / 100, added
+   to its description. */
+static int set_rtol(canopy_scene *sc, double R, char *desc, size_t size)
+{
+    char words[2][64];
+    snprintf(words[0], sizeof words[0], "solver.rtol=%.17g", R);
+    snprintf(words[1], sizeof words[1], "solver.atol=%.17g", R / 100.0);
+    for (int i = 0; i < 2; i++) {
+        char *eq = strchr(words[i], '=');
+        *eq = '\0';
+        int st = canopy_scene_set(sc, words[i], eq + 1, ".");
+        *eq = '=';
+        if (st != CANOPY_SUCCESS) return st;
+        size_t k = strlen(desc);
+        snprintf(desc + k, size - k, " %s", words[i]);
+    }
+    return CANOPY_SUCCESS;
+}
+
+static void run_one(unsigned long long seed, const char *data_dir, double rtol, scene_run *r)
 {
     memset(r, 0, sizeof *r);
     r->seed = seed;
@@ -114,6 +135,7 @@ static void run_one(unsigned long long seed, const char *data_dir, scene_run *r)
         return;
     }
     int st = random_scene(seed, sc, r->desc, sizeof r->desc, data_dir);
+    if (st >= 0 && isfinite(rtol)) st = set_rtol(sc, rtol, r->desc, sizeof r->desc);
     canopy_solver *s = st >= 0 ? canopy_solver_alloc(sc) : NULL;
     if (!s) {
         r->outcome = FAILED, r->status = st < 0 ? st : CANOPY_EINVAL;
@@ -175,7 +197,8 @@ static double percent(int k, int n)
 }
 
 /* The report, in plain text or markdown. */
-static void report(FILE *f, int md, const scene_run *runs, int n, const category *cats, int ncat)
+static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, const category *cats,
+                   int ncat)
 {
     int count[4] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
     double *t = malloc((size_t)n * sizeof *t), tsum = 0.0, dmax = 0.0;
@@ -195,11 +218,17 @@ static void report(FILE *f, int md, const scene_run *runs, int n, const category
     unsigned long long s0 = n ? runs[0].seed : 0, s1 = n ? runs[n - 1].seed : 0;
 
     if (md) {
+        const double r = isfinite(rtol) ? rtol : 1e-8;
+        char opt[64] = "", how[64] = "default settings";
+        if (isfinite(rtol)) {
+            snprintf(opt, sizeof opt, " --rtol %g", rtol);
+            snprintf(how, sizeof how, "solver.rtol = %g, solver.atol = %g", rtol, rtol / 100.0);
+        }
         fprintf(f,
-                "Seeds %llu … %llu (`bench/random_scenes --seeds %llu:%llu`), each solved cold "
-                "at its `load.P` with default settings and checked with `canopy_verify` "
-                "(bound 100 rtol = 1e-6):\n\n",
-                s0, s1, s0, s1);
+                "Seeds %llu … %llu (`bench/random_scenes --seeds %llu:%llu%s`), each solved cold "
+                "at its `load.P` with %s and checked with `canopy_verify` "
+                "(bound 100 rtol = %g):\n\n",
+                s0, s1, s0, s1, opt, how, 100.0 * r);
         fprintf(f, "| outcome | scenes | share |\n|---|---|---|\n");
         fprintf(f, "| converged, defect <= 100 rtol | %d | %.1f %% |\n", count[OK],
                 percent(count[OK], n));
@@ -272,7 +301,7 @@ static int cmp_category(const void *a, const void *b)
 static int usage(void)
 {
     fprintf(stderr, "usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] "
-                    "[--table FILE] [--quiet]\n");
+                    "[--table FILE] [--rtol R] [--quiet]\n");
     return 1;
 }
 
@@ -281,6 +310,7 @@ int main(int argc, char **argv)
     unsigned long long from = 1, to = 500;
     const char *data_dir = "tests/data", *md_path = NULL, *table_path = NULL;
     int quiet = 0;
+    double rtol = NAN;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
             if (sscanf(argv[++i], "%llu:%llu", &from, &to) != 2 || to < from) return usage();
@@ -290,6 +320,10 @@ int main(int argc, char **argv)
             md_path = argv[++i];
         } else if (strcmp(argv[i], "--table") == 0 && i + 1 < argc) {
             table_path = argv[++i];
+        } else if (strcmp(argv[i], "--rtol") == 0 && i + 1 < argc) {
+            char *end;
+            rtol = strtod(argv[++i], &end);
+            if (*end || !(rtol > 0.0 && rtol < 1.0)) return usage();
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
         } else if (isdigit((unsigned char)argv[i][0])) {
@@ -307,7 +341,7 @@ int main(int argc, char **argv)
     int ncat = 0;
     for (int i = 0; i < n; i++) {
         scene_run *r = &runs[i];
-        run_one(from + (unsigned long long)i, data_dir, r);
+        run_one(from + (unsigned long long)i, data_dir, rtol, r);
         if (!quiet && isatty(2)) fprintf(stderr, "\rseed %llu (%d/%d)", r->seed, i + 1, n);
         if (r->outcome == OK) continue;
         char c[CATEGORY_LEN];
@@ -327,7 +361,7 @@ int main(int argc, char **argv)
     if (!quiet && isatty(2)) fprintf(stderr, "\r%40s\r", "");
     qsort(cats, (size_t)ncat, sizeof *cats, cmp_category);
 
-    report(stdout, 0, runs, n, cats, ncat);
+    report(stdout, 0, rtol, runs, n, cats, ncat);
     if (!quiet) {
         printf("not converged (seed family status: message / scene):\n");
         for (int i = 0; i < n; i++) {
@@ -358,7 +392,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "random_scenes: cannot write %s\n", md_path);
             return 4;
         }
-        report(f, 1, runs, n, cats, ncat);
+        report(f, 1, rtol, runs, n, cats, ncat);
         fclose(f);
     }
     free(runs);

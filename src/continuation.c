@@ -356,6 +356,26 @@ static double ring_pressure(const canopy_solver *S, double P, double lt0)
     return P / (M_PI * (rb0 * rb0 - rE * rE) * shoot_mean_shape(S));
 }
 
+/* A sample of the ring residual on the scan of bracket (reach: see
+   ring_residual). */
+typedef struct {
+    double x, f;
+    int broken;
+    double reach;
+} sample;
+
+/* What the scans of one cold start at one load remember: samples of the
+   ring residual with the tolerance each was taken at (see evaluate), and
+   the last sign change found (see bracket). */
+#define MEMO 64
+typedef struct {
+    sample s[MEMO];
+    double rtol[MEMO];
+    int n;
+    sample sign[2];
+    int have_sign;
+} memo;
+
 /* A scan of the ring residual at load P and pressure p0 (0: on the curve of
    zero reaction): the steps allowed to one shot (see BRACKET_MAX_STEPS) and
    the most a trajectory that reached E took. */
@@ -364,7 +384,21 @@ typedef struct {
     double P, p0;
     long limit, most;
     double depth; /* how far beyond unresolvable a bracket with a broken end is followed */
+    double rl;    /* the loose tolerance (see BRACKET_RTOL) */
+    int direct;   /* a direct cold start (see cold_at): loose while well conditioned */
+    int loose;    /* the bracket ended at the loose tolerance */
+    double rtol;  /* the tolerance of the shots now */
+    memo *mem;
 } scan;
+
+/* The scan's shots at rtol r (atol in proportion). 0, or -1. */
+static int scan_tolerance(scan *sc, double r)
+{
+    const canopy_solver *S = sc->S;
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    sc->rtol = r;
+    return meridian_set_tolerances(S->model.mer, r, r == rtol ? atol : atol * r / rtol);
+}
 
 /* The ring residual lambda_theta(E) - 1 at lt0 on the scan. Most
    trajectories away from the root break down before E (formulation.md
@@ -404,18 +438,48 @@ static double ring_residual(scan *sc, double lt0, int *broken, double *reach)
 /* bracket's request to start again at the solver's tolerances */
 #define BRACKET_AGAIN 1
 
+/* refine's request, in a direct start, to go on without it (see cold_at) */
+#define BRACKET_UNDIRECT 2
+
 static int bracket(scan *sc, int loose, double *lt0, double *slope);
 
-static int bracket_at(canopy_solver *S, double P, double p0, double depth, double *lt0,
-                      double *slope)
+/* The bracket of the ring residual at P, remembering in mem. With *direct,
+   the loose tolerance is the direct one (held.direct_rtol, if looser) and
+   is kept while single shooting is well conditioned; beyond that the scan's
+   sign change is refined as without it. On return *direct says whether the
+   bracket ended at the direct tolerance. */
+static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo *mem, double *lt0,
+                      double *slope, int *direct)
 {
     const long steps = S->model.set.max_steps;
-    scan sc = {S, P, p0, steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS, 0, depth};
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
-    int loose = rtol < BRACKET_RTOL && meridian_set_tolerances(S->model.mer, BRACKET_RTOL,
-                                                               atol * BRACKET_RTOL / rtol) == 0;
-    int st = bracket(&sc, loose, lt0, slope);
-    if (st == BRACKET_AGAIN) sc.most = 0, st = bracket(&sc, 0, lt0, slope);
+    scan sc = {.S = S,
+               .P = P,
+               .p0 = p0,
+               .limit = steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS,
+               .depth = depth,
+               .rl = *direct ? fmax(BRACKET_RTOL, S->held.direct_rtol) : BRACKET_RTOL,
+               .direct = *direct,
+               .rtol = rtol,
+               .mem = mem};
+    int st;
+    for (;;) {
+        const int loose = rtol < sc.rl && scan_tolerance(&sc, sc.rl) == 0;
+        if (!loose && sc.rtol != rtol && scan_tolerance(&sc, rtol) != 0) {
+            st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
+            break;
+        }
+        st = bracket(&sc, loose, lt0, slope);
+        if (st != BRACKET_UNDIRECT) break;
+        /* the steps at another tolerance are learnt anew */
+        if (sc.rl != BRACKET_RTOL) sc.most = 0;
+        sc.direct = 0, sc.rl = BRACKET_RTOL;
+    }
+    if (st == BRACKET_AGAIN) {
+        sc.most = 0, mem->have_sign = 0;
+        st = bracket(&sc, 0, lt0, slope);
+    }
+    *direct = sc.direct && sc.loose;
     if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
         st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     S->model.set.max_steps = steps;
@@ -424,7 +488,9 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, doubl
 
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
-    return bracket_at(S, P, p0, 1.0, lt0, slope);
+    memo mem = {.n = 0};
+    int direct = 0;
+    return bracket_at(S, P, p0, 1.0, &mem, lt0, slope, &direct);
 }
 
 /* Whether single shooting with d residual / d log lambda_theta0 = slope is
@@ -437,17 +503,21 @@ static int unresolvable(const canopy_solver *S, double slope)
     return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->model.set.stall_ftol;
 }
 
-/* A sample of the ring residual on the scan of bracket (reach: see
-   ring_residual). */
-typedef struct {
-    double x, f;
-    int broken;
-    double reach;
-} sample;
-
+/* The ring residual at a->x; a sample taken before at the same tolerance
+   is taken from memory (a direct start that goes on without it repeats its
+   samples, and a bracket whose end is broken bisects again what resolve
+   bisected: seeds 1:250 at the default tolerances, the same roots with 0-9
+   shots fewer in 96 scenes). */
 static void evaluate(scan *sc, sample *a)
 {
+    memo *m = sc->mem;
+    for (int i = 0; i < m->n; i++)
+        if (m->s[i].x == a->x && m->rtol[i] == sc->rtol) {
+            *a = m->s[i];
+            return;
+        }
     a->f = ring_residual(sc, a->x, &a->broken, &a->reach);
+    if (m->n < MEMO) m->s[m->n] = *a, m->rtol[m->n++] = sc->rtol;
 }
 
 /* Whether a and b (a.x < b.x) bracket a root; 2 if both are genuine
@@ -514,18 +584,19 @@ static double ahead(const sample *a, const sample *b)
 static int tighten(scan *sc, int flip, double sl, sample *lo, sample *hi)
 {
     const canopy_solver *S = sc->S;
-    if (meridian_set_tolerances(S->model.mer, S->model.set.rtol, S->model.set.atol) != 0) return -1;
+    if (scan_tolerance(sc, S->model.set.rtol) != 0) return -1;
     sc->most = 0; /* the steps at the new tolerances are learnt anew */
     for (int k = 0; k < 2; k++) {
         sample *a = k == 0 ? lo : hi;
-        if (fabs(a->f) > 2.0 * fabs(sl) * BRACKET_RTOL) continue;
+        if (fabs(a->f) > 2.0 * fabs(sl) * sc->rl) continue;
         evaluate(sc, a);
         a->f = flip ? -linear(a) : linear(a);
     }
     return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
 }
 
-static int bracket(scan *sc, int loose, double *lt0, double *slope)
+/* A sign change of the ring residual, in out[0] < out[1]. */
+static int scan_sign_change(scan *sc, sample out[2])
 {
     canopy_solver *S = sc->S;
     /* the scan: outwards from lambda_theta0 = 1, first on the side the sign
@@ -576,7 +647,14 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
                          "no start: the ring residual keeps its sign for lambda_theta0 in "
                          "[%g, %g]",
                          down.x, up.x);
-    const sample *b = found ? best : fallback;
+    out[0] = found ? best[0] : fallback[0], out[1] = found ? best[1] : fallback[1];
+    return CANOPY_SUCCESS;
+}
+
+/* The sign change b refined down to a ring residual below BRACKET_RESIDUAL. */
+static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *slope)
+{
+    canopy_solver *S = sc->S;
     /* orient so that f(lo) < 0 < f(hi) */
     int flip = b[0].f > 0.0;
     double lo = b[0].x, hi = b[1].x, flo = linear(&b[0]), fhi = linear(&b[1]);
@@ -610,9 +688,11 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
         double fm = flip ? -linear(&m) : linear(&m);
         bx = m.broken;
         /* the loose tolerance is trusted while the slope across the bracket
-           is below BRACKET_RESIDUAL / BRACKET_RTOL (see there) */
+           is below BRACKET_RESIDUAL / BRACKET_RTOL (see there), in a direct
+           start while it is below SENS_MULTIPLE (see cold_at) */
         const double steep = (fhi - flo) / (hi - lo) * mid, sl = !blo && !bhi ? steep : INFINITY;
-        const int untrusted = loose && !(fabs(sl) * BRACKET_RTOL <= BRACKET_RESIDUAL);
+        if (sc->direct && !blo && !bhi && fabs(steep) > SENS_MULTIPLE) return BRACKET_UNDIRECT;
+        const int untrusted = loose && !sc->direct && !(fabs(sl) * sc->rl <= BRACKET_RESIDUAL);
         if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted) break;
         /* a cold start that single shooting cannot resolve (cold_at): the
            slope across the bracket is already too steep. With a broken end
@@ -647,38 +727,89 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
+    sc->loose = loose;
     return CANOPY_SUCCESS;
+}
+
+static int bracket(scan *sc, int loose, double *lt0, double *slope)
+{
+    /* the last scan's sign change, evaluated at these tolerances, if it still
+       is one; else a scan */
+    memo *m = sc->mem;
+    sample b[2];
+    int found = 0;
+    if (m->have_sign) {
+        b[0] = m->sign[0], b[1] = m->sign[1];
+        evaluate(sc, &b[0]), evaluate(sc, &b[1]);
+        found = brackets(&b[0], &b[1]) != 0;
+    }
+    if (!found) {
+        int st = scan_sign_change(sc, b);
+        if (st != CANOPY_SUCCESS) return st;
+        m->sign[0] = b[0], m->sign[1] = b[1], m->have_sign = 1;
+    }
+    return refine(sc, loose, b, lt0, slope);
 }
 
 /* Single shooting from a bracketed lambda_theta0 at load P, the target or
    an anchor; *slope the bracket's (NAN without one), at the target its
-   broken ends followed NEAR_REACH times beyond unresolvable. */
+   broken ends followed NEAR_REACH times beyond unresolvable.
+
+   A direct start: the target of a cold start at tolerances looser than the
+   solver's (held.direct_rtol, solver.c: cold_start), where no continuation
+   follows. Its bracket runs at those tolerances and, where the slope across
+   it leaves single shooting well conditioned (below SENS_MULTIPLE, the
+   layout's own bound for one segment), so does Newton: the root is that of
+   the scene's tolerances, found with their cheaper shots (parabolic_hole
+   at rtol 1e-4: P = 1 885 ODE steps instead of 1880, P = 0.4 961 instead
+   of 2380). At larger slopes the integration error of the loose shots
+   defeats Newton (P <= 0.07 at rtol 1e-6 ... 1e-4 failed after 15
+   iterations): the bracket goes on at the solver's tolerances, as without
+   it, and so does Newton; where Newton fails at the direct tolerances, the
+   start is made again without them. */
 static int cold_at(canopy_solver *S, double P, int target, double *slope_out)
 {
-    double lt0, slope = NAN;
-    int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &lt0, &slope);
-    *slope_out = slope;
-    if (st != CANOPY_SUCCESS) return st;
-    if (unresolvable(S, slope))
-        return set_error(S->errmsg, CANOPY_ENOCONV,
-                         "single shooting cannot resolve the ring condition (d residual / d log "
-                         "lambda_theta0 = %.2g)",
-                         slope);
-    solution g = {0};
-    if (solution_alloc(&g, BC_SKIRT, 1) != 0)
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    g.s[0] = 0.0, g.s[1] = S->model.geo.S;
-    g.P = P, g.u[0] = lt0, g.u[1] = ring_pressure(S, P, lt0);
-    history_clear(S->held.hist);
-    S->held.have_solution = 0;
-    int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
-                                                              : COLD_ITERATIONS;
-    /* the root itself, unless a continuation follows (from an anchor, or
-       the homotopy from uniform pressure): see quick_newton */
-    S->held.quick = target && S->model.pr.tau == 1.0;
-    int r = solve_and_hold(S, &g, iters);
-    S->held.quick = 0;
-    solution_free(&g);
+    const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    int direct = target && S->model.pr.tau == 1.0 && S->held.direct_rtol > rtol, r;
+    memo mem = {.n = 0};
+    for (;;) {
+        double lt0, slope = NAN;
+        int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &mem, &lt0, &slope, &direct);
+        *slope_out = slope;
+        if (st != CANOPY_SUCCESS) return st;
+        if (unresolvable(S, slope))
+            return set_error(S->errmsg, CANOPY_ENOCONV,
+                             "single shooting cannot resolve the ring condition (d residual / d "
+                             "log lambda_theta0 = %.2g)",
+                             slope);
+        /* (a bracket with a broken end may end at the direct tolerance beyond
+           its bound: Newton then runs at the solver's, from there) */
+        direct = direct && fabs(slope) <= SENS_MULTIPLE;
+        if (direct && (st = shoot_set_tolerances(S, S->held.direct_rtol, S->held.direct_atol)) != 0)
+            return st;
+        solution g = {0};
+        if (solution_alloc(&g, BC_SKIRT, 1) != 0)
+            return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+        g.s[0] = 0.0, g.s[1] = S->model.geo.S;
+        g.P = P, g.u[0] = lt0, g.u[1] = ring_pressure(S, P, lt0);
+        history_clear(S->held.hist);
+        S->held.have_solution = 0;
+        int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
+                                                                  : COLD_ITERATIONS;
+        /* the root itself, unless a continuation follows (from an anchor, or
+           the homotopy from uniform pressure): see quick_newton; a direct
+           Newton that stagnates gives up early (shooting.c) */
+        S->held.quick = target && S->model.pr.tau == 1.0;
+        S->held.step = direct;
+        r = solve_and_hold(S, &g, iters);
+        S->held.quick = S->held.step = 0;
+        solution_free(&g);
+        if (!direct || r >= 0 || r == CANOPY_ENOMEM) break;
+        /* the start again without the direct tolerances, from the same scan
+           (its samples at the solver's remembered) */
+        direct = 0;
+        if ((r = shoot_set_tolerances(S, rtol, atol)) != CANOPY_SUCCESS) return r;
+    }
     return r < 0 ? r : CANOPY_SUCCESS;
 }
 

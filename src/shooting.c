@@ -728,6 +728,15 @@ void shoot_forget(shooter *sh)
     if (sh && sh->nw) newton_forget(sh->nw);
 }
 
+int shoot_set_tolerances(canopy_solver *S, double rtol, double atol)
+{
+    S->model.set.rtol = rtol, S->model.set.atol = atol;
+    shoot_forget(S->held.sh);
+    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    return CANOPY_SUCCESS;
+}
+
 size_t shoot_record_points(const shooter *sh)
 {
     return sh ? sh->nsout : 0;

@@ -46,6 +46,9 @@ size_t shoot_record_points(const shooter *sh);
    solve evaluates afresh even from the same unknowns (after a change of the
    tolerances, which changes the system; the records carry their own). */
 void shoot_forget(shooter *sh);
+/* New integration tolerances for the solver's shots (the evaluations made
+   before are forgotten). Returns 0 or a failure with S->errmsg set. */
+int shoot_set_tolerances(canopy_solver *S, double rtol, double atol);
 /* The residual predicted for the record shoot_replay would replay for sol,
    when a one-step acceptance made it (shooting.c), else 0. */
 double shoot_replay_residual(const canopy_solver *S, const shooter *sh, const solution *sol);

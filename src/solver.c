@@ -225,15 +225,6 @@ double canopy_solver_limit_load(const canopy_solver *S)
                                              : NAN;
 }
 
-static int set_tolerances(canopy_solver *S, double rtol, double atol)
-{
-    S->model.set.rtol = rtol, S->model.set.atol = atol;
-    shoot_forget(S->held.sh);
-    if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
-        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    return CANOPY_SUCCESS;
-}
-
 /* Forgets the held solution; the next solve starts cold, at the scene's
    tolerances (check_cold may have tightened them). */
 static void drop_solution(canopy_solver *S)
@@ -244,7 +235,7 @@ static void drop_solution(canopy_solver *S)
     history_clear(S->held.hist);
     const solver_settings *set = &S->scene->solver;
     if (S->model.set.rtol != set->rtol || S->model.set.atol != set->atol)
-        set_tolerances(S, set->rtol, set->atol);
+        shoot_set_tolerances(S, set->rtol, set->atol);
 }
 
 void canopy_solver_reset(canopy_solver *S)
@@ -579,20 +570,29 @@ static int hold_again(canopy_solver *S)
    again at the scene's tolerances. Where that fails (the shots' integration
    error defeats Newton near the root: P = 0.1 on parabolic_hole at rtol
    1e-3), the root is kept with the tighter tolerances, which the solver
-   then keeps until its next cold start (as check_cold does). */
+   then keeps until its next cold start (as check_cold does). Single
+   shooting at the target, well conditioned, solves at the scene's
+   tolerances directly (continuation.c: cold_at). */
 #define COLD_RTOL 1e-8
 
 static int cold_start(canopy_solver *S, double Ps)
 {
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
     if (!(rtol > COLD_RTOL)) return S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
-    int st = set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
-    if (st == CANOPY_SUCCESS) st = S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
-    int back = set_tolerances(S, rtol, atol);
+    int st = shoot_set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
+    if (st == CANOPY_SUCCESS && S->model.apex) {
+        st = apex_start(S, Ps);
+    } else if (st == CANOPY_SUCCESS) {
+        S->held.direct_rtol = rtol, S->held.direct_atol = atol;
+        st = continuation_reach(S, Ps);
+        S->held.direct_rtol = S->held.direct_atol = 0.0;
+        if (st == CANOPY_SUCCESS && S->model.set.rtol == rtol) return st; /* directly */
+    }
+    int back = shoot_set_tolerances(S, rtol, atol);
     if (st == CANOPY_SUCCESS) st = back;
     if (st != CANOPY_SUCCESS) return st;
     st = hold_again(S);
-    if (st == CANOPY_ENOCONV) st = set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
+    if (st == CANOPY_ENOCONV) st = shoot_set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
     return st;
 }
 
@@ -627,14 +627,15 @@ static int check_cold(canopy_solver *S, canopy_result *res)
                            info.defect, bound, info.s);
             break;
         }
-        st = set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
+        st = shoot_set_tolerances(S, S->model.set.rtol * REFINE_RTOL,
+                                  S->model.set.atol * REFINE_RTOL);
         if (st == CANOPY_SUCCESS) st = hold_again(S);
         if (st == CANOPY_SUCCESS) st = settle(S, res);
         if (st != CANOPY_SUCCESS) break;
     }
     /* a root accepted at tighter tolerances keeps them: its profile (and
        the solves that follow from it) are sampled with them */
-    if (S->model.set.rtol != rtol && st != CANOPY_SUCCESS) set_tolerances(S, rtol, atol);
+    if (S->model.set.rtol != rtol && st != CANOPY_SUCCESS) shoot_set_tolerances(S, rtol, atol);
     return st;
 }
 
@@ -946,13 +947,14 @@ int canopy_reaction(canopy_solver *S, double P, double p_trial, double *lambda_t
                           newton_steptol(S), S->model.set.stall_ftol, S->model.set.max_iterations,
                           &iters, &fnorm, S->errmsg);
         if (st != CANOPY_ENOCONV || k == REFINE_TIMES) break;
-        st = set_tolerances(S, S->model.set.rtol * REFINE_RTOL, S->model.set.atol * REFINE_RTOL);
+        st = shoot_set_tolerances(S, S->model.set.rtol * REFINE_RTOL,
+                                  S->model.set.atol * REFINE_RTOL);
     }
     newton_free(nw);
     /* the trajectory Newton converged on (with sensitivities in the error
        control) */
     if (st == CANOPY_SUCCESS) st = shot_end(S, r.P, u, r.p, yE, 1);
-    if (S->model.set.rtol != rtol) set_tolerances(S, rtol, atol);
+    if (S->model.set.rtol != rtol) shoot_set_tolerances(S, rtol, atol);
     if (st != CANOPY_SUCCESS) {
         char msg[ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", S->errmsg[0] ? S->errmsg : S->shot_err);

@@ -46,6 +46,10 @@ typedef struct {
                   2: by quick_newton alone (a guess that fails it is dropped) */
     int quick; /* quick_newton in a cold start's last solve (continuation.c: cold_at) */
     int step;  /* a continuation step's solve: one that stagnates gives up (shooting.c) */
+    /* a cold start at tolerances looser than its own (solver.c: cold_start):
+       the scene's, at which single shooting at the target may solve
+       directly (continuation.c: cold_at); 0 otherwise */
+    double direct_rtol, direct_atol;
 } held;
 
 struct canopy_solver {

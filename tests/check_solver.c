@@ -241,12 +241,15 @@ END_TEST
    once took the last evaluation at 1e-8 for one at rtol, so the results
    came from the 1e-8 root integrated at rtol, whose end conditions it
    misses (single shooting amplifies the integration error by the
-   conditioning): max N_s at P = 0.3 was 290 rtol off at rtol 1e-4. */
+   conditioning): max N_s at P = 0.3 was 290 rtol off at rtol 1e-4. At
+   P = 0.3 and 1 single shooting is well conditioned and the cold start
+   solves at rtol directly; at P = 0.1 (slope 1e5 to 2e5) it goes on at
+   1e-8 (continuation.c: cold_at). */
 START_TEST(loose_tolerances_should_keep_results_within_10_rtol)
 {
-    const double loads[] = {0.3, 1.0};
+    const double loads[] = {0.1, 0.3, 1.0};
     const char *tols[][2] = {{"1e-3", "1e-5"}, {"1e-4", "1e-6"}, {"1e-5", "1e-7"}};
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < 3; i++)
         check_within_rtol(loads[i], "1e-11", "1e-13", tols, 3, 10.0, 1);
 }
 END_TEST
