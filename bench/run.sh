@@ -3,8 +3,9 @@
 # example scenes (a few minutes on 2 cores; --quick stops at M = 10^4), writes
 # docs/performance.md and out/data/work_precision.dat, and draws
 # out/figures/work_precision.png with gnuplot if it is installed. Last, the
-# random-scene benchmark (bench/random_scenes, 500 seeds, 100 with --quick)
-# rewrites the section "Random scenes" of docs/hard_cases.md.
+# random-scene benchmark (bench/random_scenes, 500 seeds, 100 with --quick;
+# at the default tolerances and at rtol 1e-5) rewrites the section "Random
+# scenes" of docs/hard_cases.md.
 #
 # In between (issue #13): canopy against scipy's solve_bvp
 # (bench/peers/solve_bvp.py, run with /usr/bin/python3 if it has scipy,
@@ -138,13 +139,21 @@ fi
 # each checked a posteriori with canopy_verify; 500 seeds (100 with --quick).
 # The result replaces the section between the random-scenes markers of
 # docs/hard_cases.md (not performance.md: it is about robustness, not speed).
+# The same seeds at rtol 1e-5 (the cold start at loose tolerances, solver.c:
+# cold_start) replace the section between the random-scenes-loose markers.
 nrandom=500
 if [ "$quick" = 1 ]; then nrandom=100; fi
 cmake --build "$build" -j2 --target random_scenes >/dev/null
+splice() { # splice MARKER BODY: replaces the lines between the MARKER comments
+    awk -v body="$2" -v begin="<!-- $1:begin -->" -v end="<!-- $1:end -->" '
+        $0 == begin { print; while ((getline line < body) > 0) print line; skip = 1; next }
+        $0 == end { skip = 0 }
+        !skip' docs/hard_cases.md >docs/hard_cases.md.tmp
+    mv docs/hard_cases.md.tmp docs/hard_cases.md
+}
 "$build/bench/random_scenes" "$nrandom" --data tests/data --quiet \
     --markdown out/data/random_scenes.md >out/data/random_scenes.txt
-awk -v body=out/data/random_scenes.md '
-    /<!-- random-scenes:begin -->/ { print; while ((getline line < body) > 0) print line; skip = 1; next }
-    /<!-- random-scenes:end -->/ { skip = 0 }
-    !skip' docs/hard_cases.md >docs/hard_cases.md.tmp
-mv docs/hard_cases.md.tmp docs/hard_cases.md
+splice random-scenes out/data/random_scenes.md
+"$build/bench/random_scenes" "$nrandom" --rtol 1e-5 --data tests/data --quiet \
+    --markdown out/data/random_scenes_loose.md >out/data/random_scenes_loose.txt
+splice random-scenes-loose out/data/random_scenes_loose.md
