@@ -196,6 +196,16 @@ static double percent(int k, int n)
     return n ? 100.0 * k / n : 0.0;
 }
 
+/* x as 1e-6 where it is a power of ten, else as %g. */
+static void tenth_power(double x, char *out, size_t size)
+{
+    const double e = round(log10(x));
+    if (fabs(x / pow(10.0, e) - 1.0) < 1e-12)
+        snprintf(out, size, "1e%d", (int)e);
+    else
+        snprintf(out, size, "%g", x);
+}
+
 /* The report, in plain text or markdown. */
 static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, const category *cats,
                    int ncat)
@@ -218,17 +228,18 @@ static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, c
     unsigned long long s0 = n ? runs[0].seed : 0, s1 = n ? runs[n - 1].seed : 0;
 
     if (md) {
-        const double r = isfinite(rtol) ? rtol : 1e-8;
-        char opt[64] = "", how[64] = "default settings";
+        char opt[64] = "", how[96] = "default settings", r[3][24];
+        tenth_power(isfinite(rtol) ? 100.0 * rtol : 1e-6, r[0], sizeof r[0]);
         if (isfinite(rtol)) {
-            snprintf(opt, sizeof opt, " --rtol %g", rtol);
-            snprintf(how, sizeof how, "solver.rtol = %g, solver.atol = %g", rtol, rtol / 100.0);
+            tenth_power(rtol, r[1], sizeof r[1]), tenth_power(rtol / 100.0, r[2], sizeof r[2]);
+            snprintf(opt, sizeof opt, " --rtol %s", r[1]);
+            snprintf(how, sizeof how, "solver.rtol = %s, solver.atol = %s", r[1], r[2]);
         }
         fprintf(f,
                 "Seeds %llu … %llu (`bench/random_scenes --seeds %llu:%llu%s`), each solved cold "
                 "at its `load.P` with %s and checked with `canopy_verify` "
-                "(bound 100 rtol = %g):\n\n",
-                s0, s1, s0, s1, opt, how, 100.0 * r);
+                "(bound 100 rtol = %s):\n\n",
+                s0, s1, s0, s1, opt, how, r[0]);
         fprintf(f, "| outcome | scenes | share |\n|---|---|---|\n");
         fprintf(f, "| converged, defect <= 100 rtol | %d | %.1f %% |\n", count[OK],
                 percent(count[OK], n));
