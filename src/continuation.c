@@ -67,6 +67,17 @@
    SCAN_LEAP times the step it would take otherwise. */
 #define SCAN_AHEAD 0.5
 #define SCAN_LEAP 4.0
+/* With a sign change next to a broken trajectory in hand (a jump, or a root
+   that single shooting cannot resolve), a side of the scan ends after
+   SCAN_AWAY samples in a row that lie further from a sign change (see
+   away) rather than at its end of the range: on random scenes such scans
+   went on over the whole range of lambda_theta0 at the largest step (seed
+   79: 230 of the bracket's 254 shots, the residual growing from 21 to 90).
+   Seeds 1:500, 5001:5150 and the held-out 501:700, 5151:5300: the same
+   outcomes, 6.8-10 % fewer ODE steps, no scene more than 1 % worse. The same
+   rule on trajectories that reach the axis further and further from E made
+   seed 372 3.5 times dearer: its genuine sign change lay beyond them. */
+#define SCAN_AWAY 2
 /* Width (relative) below which a sign change next to a broken trajectory
    counts as a jump of the ring residual. */
 #define RESOLVE_WIDTH 1e-4
@@ -595,6 +606,14 @@ static int tighten(scan *sc, int flip, double sl, sample *lo, sample *hi)
     return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
 }
 
+/* Whether b, the sample after a on a side of the scan, lies further from a
+   sign change: both genuine trajectories, with the residual of one sign and
+   larger at b. */
+static int away(const sample *a, const sample *b)
+{
+    return !a->broken && !b->broken && a->f * b->f > 0.0 && fabs(b->f) > fabs(a->f);
+}
+
 /* A sign change of the ring residual, in out[0] < out[1]. */
 static int scan_sign_change(scan *sc, sample out[2])
 {
@@ -622,6 +641,7 @@ static int scan_sign_change(scan *sc, sample out[2])
     for (int pass = 0; pass < 2 && !found; pass++) {
         int go_up = pass == 0 ? first_up : !first_up;
         sample before = {NAN, 0.0, 1, NAN}; /* the sample before last on this side */
+        int moving = 0; /* samples in a row further from a sign change (see SCAN_AWAY) */
         for (double d = BRACKET_STEP; !found && !(go_up ? up_done : down_done);
              d = fmin(1.5 * d, BRACKET_STEP_MAX)) {
             sample *last = go_up ? &up : &down, n = {0.0, 0.0, 0, NAN};
@@ -639,6 +659,8 @@ static int scan_sign_change(scan *sc, sample out[2])
             } else if (kind == 1 && !have_fallback) {
                 fallback[0] = *lo, fallback[1] = *hi, have_fallback = 1;
             }
+            moving = have_fallback && away(last, &n) ? moving + 1 : 0;
+            if (moving == SCAN_AWAY) *(go_up ? &up_done : &down_done) = 1;
             before = *last, *last = n;
         }
     }
