@@ -246,14 +246,13 @@ void canopy_solver_reset(canopy_solver *S)
 
 /* ---- the canopy without a hole ---------------------------------------------------- */
 
-/* The apex layout from the meridian of the same canopy with a small hole:
-   nodes from Q down to C at equal growth of the guess, node states from the
-   guess (the hole canopy up to its ring, the apex cap above). */
-static void apex_guess(const canopy_solver *S, const canopy_profile *hp, double la, double p,
-                       double s, double *y)
+/* The guess at s from the profile hp (its s, r, rbar, phibar and N_s),
+   beyond its end towards the apex the apex cap of stretch la (NAN: none). */
+static void profile_guess(const canopy_solver *S, const canopy_profile *hp, double la, double p,
+                          double s, double *y)
 {
     size_t m = hp->count, i = 0;
-    if (s >= hp->s[m - 1] && apex_state(S, la, p, s, y, NULL, NULL) == 0) return;
+    if (isfinite(la) && s >= hp->s[m - 1] && apex_state(S, la, p, s, y, NULL, NULL) == 0) return;
     while (i + 2 < m && hp->s[i + 1] < s)
         i++;
     double w = fmin(fmax((s - hp->s[i]) / fmax(hp->s[i + 1] - hp->s[i], 1e-300), 0.0), 1.0);
@@ -265,46 +264,59 @@ static void apex_guess(const canopy_solver *S, const canopy_profile *hp, double 
 #undef LERP
 }
 
-static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, double la, double p,
-                       solution *sol)
+/* A layout through a guess (profile_guess of hp, la): from sa to sb, one
+   segment per half a growth budget of the guess (at least 4), node states
+   from the guess, the start unknowns u0 (u0[1] = p). */
+static int guess_layout(canopy_solver *S, const canopy_profile *hp, int start, double P, double sa,
+                        double sb, double la, const double u0[2], solution *sol)
 {
-    double sQ = apex_handover(S, la, p), y[NY];
-    /* a layout through the guess's own nodes: one segment per growth budget */
     enum { M = 2001 };
-    double *cum = malloc(M * sizeof *cum), *sg = malloc(M * sizeof *sg), kprev = 0.0;
+    const double lo = fmin(sa, sb), hi = fmax(sa, sb), p = u0[1];
+    double *cum = malloc(M * sizeof *cum), *sg = malloc(M * sizeof *sg), kprev = 0.0, y[NY];
     if (!cum || !sg) {
         free(cum), free(sg);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     for (size_t i = 0; i < M; i++) {
-        sg[i] = sQ * (double)i / (M - 1);
-        apex_guess(S, hp, la, p, sg[i], y);
+        sg[i] = lo + (hi - lo) * (double)i / (M - 1);
+        profile_guess(S, hp, la, p, sg[i], y);
         double k = shoot_kappa(S, y[Y_F]);
         cum[i] = i == 0 ? 0.0 : cum[i - 1] + 0.5 * (kprev + k) * (sg[i] - sg[i - 1]);
         kprev = k;
     }
     int n = shoot_segments_for(S, cum[M - 1], 0.5 * S->model.set.growth_budget);
     if (n < 4) n = 4;
-    if (solution_alloc(sol, BC_APEX, n) != 0) {
+    if (solution_alloc(sol, start, n) != 0) {
         free(cum), free(sg);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
     sol->P = P;
-    sol->s[0] = sQ, sol->s[n] = 0.0;
-    sol->u[0] = la, sol->u[1] = p;
+    sol->s[0] = sa, sol->s[n] = sb;
+    sol->u[0] = u0[0], sol->u[1] = p;
     size_t i = 0;
-    for (int k = n - 1; k >= 1; k--) { /* increasing s */
-        double target = cum[M - 1] * (n - k) / n;
+    for (int j = 1; j < n; j++) { /* increasing s */
+        const int k = sa < sb ? j : n - j;
+        double target = cum[M - 1] * j / n;
         while (i + 2 < M && cum[i + 1] < target)
             i++;
         double w = fmin(fmax((target - cum[i]) / fmax(cum[i + 1] - cum[i], 1e-300), 0.0), 1.0);
         sol->s[k] = sg[i] + w * (sg[i + 1] - sg[i]);
-        apex_guess(S, hp, la, p, sol->s[k], y);
+        profile_guess(S, hp, la, p, sol->s[k], y);
         double *b = sol->u + solution_block(k);
         b[0] = y[Y_RB], b[1] = y[Y_PHB], b[2] = y[Y_F], b[3] = p;
     }
     free(cum), free(sg);
     return CANOPY_SUCCESS;
+}
+
+/* The apex layout from the meridian of the same canopy with a small hole:
+   nodes from Q down to C at equal growth of the guess, node states from the
+   guess (the hole canopy up to its ring, the apex cap above). */
+static int apex_layout(canopy_solver *S, const canopy_profile *hp, double P, double la, double p,
+                       solution *sol)
+{
+    const double u0[2] = {la, p};
+    return guess_layout(S, hp, BC_APEX, P, apex_handover(S, la, p), 0.0, la, u0, sol);
 }
 
 /* The held root of the canopy without a hole from the guess hp (apex_layout
@@ -465,7 +477,7 @@ static int apex_small_load_start(canopy_solver *S, double P)
         canopy_profile_free(hp);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
-    /* the guess as a profile from C up to the apex (apex_guess reads s, r,
+    /* the guess as a profile from C up to the apex (profile_guess reads s, r,
        rbar, phibar and N_s) */
     hp->count = M;
     for (size_t i = 0; i < M; i++) {
@@ -492,6 +504,255 @@ static int apex_small_load_start(canopy_solver *S, double P)
         if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) break;
     }
     canopy_profile_free(hp);
+    return st;
+}
+
+/* ---- the canopy with a hole at small loads ------------------------------------- */
+
+/* At small strains a canopy with a hole whose cloth stays taut starts from
+   its small-load limit instead of from an anchor load of the order of E L:
+   random scenes of stiff cloth at small loads went the long way down from
+   there, over decades of load, on hundreds of segments (seed 153: 747 000
+   ODE steps, 155 000 now; seeds 1:500, 5001:5150, 501:700, 5151:5300: the
+   same outcomes, 39-56 % fewer steps in all, the worst scene 3.5 times
+   dearer, 6600 -> 23 000). Seed 45 still goes the long way: Newton from
+   the guess stalls at a residual of 1e-7 near the ring. The limit is the undeformed meridian, with
+   F from the axial balance of the band between each circle and the ring, F sin(phibar) = p J, J =
+   int f r |dr| from there to E (identity 1 of formulation.md section 4 on the undeformed meridian,
+   J(0) gives p), and lambda_theta from the taut law at the hoop stress that keeps that meridian in
+   equilibrium, N_theta = (F phi' + p f r) / sin(phi) (the phibar equation
+   with phibar' = phi'). It misses two boundary layers: at the skirt the
+   cords set phibar, at the ring phibar = 0; both are shot (shoot_layers).
+   Not where that hoop stress falls to N_cr outside the skirt's layer
+   (wrinkles: the small-load limit is then a tension field, not the
+   undeformed shape) or a strain exceeds SMALL_STRAIN; Newton gets at most
+   SMALL_LOAD_ITERATIONS. */
+#define SMALL_LOAD_ITERATIONS 15
+/* The factor of the skirt's decaying mode at the end of its layer. */
+#define LAYER_END 1e-2
+/* The ring's layer ends at the last node whose F is VENT_F times F_E. */
+#define VENT_F 4.0
+
+/* The decaying mode at the skirt: the most negative real eigenvalue of
+   A = d(rb', phb', F')/d(rb, phb, F) at the state y (by differences of
+   meridian_slope) in *lambda, its eigenvector in v. 0, or -1. */
+static int skirt_mode(const canopy_solver *S, double p, const double *y, double *lambda,
+                      double v[3])
+{
+    static const int ix[3] = {Y_RB, Y_PHB, Y_F};
+    double A[3][3], d0[NY], d1[NY], yy[NY];
+    if (meridian_slope(S->model.mer, p, 0.0, y, ZONE_TAUT, d0) != 0) return -1;
+    for (int j = 0; j < 3; j++) {
+        memcpy(yy, y, sizeof yy);
+        const double h = 1e-7 * fmax(fabs(y[ix[j]]), j == 1 ? 1.0 : 1e-12);
+        yy[ix[j]] += h;
+        if (meridian_slope(S->model.mer, p, 0.0, yy, ZONE_TAUT, d1) != 0) return -1;
+        for (int i = 0; i < 3; i++)
+            A[i][j] = (d1[ix[i]] - d0[ix[i]]) / h;
+    }
+    /* det(l I - A) = l^3 - t l^2 + m l - d, its leftmost real root by Newton
+       from the left of every eigenvalue */
+    const double t = A[0][0] + A[1][1] + A[2][2];
+    const double m = A[0][0] * A[1][1] - A[0][1] * A[1][0] + A[0][0] * A[2][2] - A[0][2] * A[2][0] +
+                     A[1][1] * A[2][2] - A[1][2] * A[2][1];
+    const double d = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                     A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+    double l = -1.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            l -= fabs(A[i][j]);
+    for (int k = 0; k < 200; k++) {
+        const double dl = (((l - t) * l + m) * l - d) / ((3.0 * l - 2.0 * t) * l + m);
+        l -= dl;
+        if (!(fabs(dl) > 1e-14 * fabs(l))) break;
+    }
+    if (!(l < 0.0)) return -1;
+    /* the eigenvector: the largest cross product of two rows of A - l I */
+    double best = 0.0;
+    for (int i = 0; i < 3; i++)
+        A[i][i] -= l;
+    for (int i = 0; i < 3; i++) {
+        const double *a = A[i], *b = A[(i + 1) % 3];
+        const double x[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                             a[0] * b[1] - a[1] * b[0]};
+        const double n = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        if (n > best) best = n, memcpy(v, x, sizeof x);
+    }
+    *lambda = l;
+    return best > 0.0 && fabs(v[1]) > 0.0 ? 0 : -1;
+}
+
+/* The nodes of g from node a to node b (either way) shot from the state y0
+   at a, each node strictly between taking the shot's end, the state at b
+   in y (b's own unknowns too with set); the mismatch of phibar with g's at
+   b, or NAN where a shot breaks down. */
+static double sweep(canopy_solver *S, solution *g, int a, int b, const double *y0, int set,
+                    double *y)
+{
+    const int dir = b > a ? 1 : -1;
+    double ys[NY];
+    memcpy(ys, y0, sizeof ys);
+    for (int k = a; k != b; k += dir) {
+        if (meridian_segment(S->model.mer, g->u[1], g->s[k], g->s[k + dir], ys, y, 0, NULL, 0, NULL,
+                             NULL, S->shot_err) != CANOPY_SUCCESS)
+            return NAN;
+        double *u = g->u + solution_block(k + dir);
+        const double d = y[Y_PHB] - u[1];
+        if (k + dir != b || set) u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
+        if (k + dir == b) return d;
+        memcpy(ys, y, sizeof ys);
+    }
+    return NAN;
+}
+
+/* The boundary layers of the guess g, shot: from the skirt state of
+   lambda_theta0 to node K, where the skirt's mode (lambda) has decayed to
+   LAYER_END, with lambda_theta0 by bisection such that phibar meets the
+   guess's there (an error of lambda_theta0 excites the growing mode, which
+   shows there); from E (rb = r_E, phibar = 0, F = F_E) down to node m with
+   F_E by bisection in log F_E, phibar met at m, m the last node whose F is
+   at least VENT_F F_E. The nodes in between take the shots. 0, or -1. */
+static int shoot_layers(canopy_solver *S, solution *g, double lambda)
+{
+    const int n = g->nseg;
+    int K = 1;
+    while (K + 2 < n && exp(lambda * g->s[K]) > LAYER_END)
+        K++;
+    double y0[NY], y[NY], lo = g->u[0] * (1.0 - SMALL_STRAIN), hi = g->u[0] * (1.0 + SMALL_STRAIN);
+#define SKIRT(lt) (skirt_state(S, g->P, (lt), y0, NULL) == 0 ? sweep(S, g, 0, K, y0, 0, y) : NAN)
+    const double flo = SKIRT(lo), fhi = SKIRT(hi);
+    if (!(flo * fhi < 0.0)) return -1;
+    for (int it = 0; it < 60 && hi - lo > 1e-14 * hi; it++) {
+        const double mid = 0.5 * (lo + hi), fm = SKIRT(mid);
+        if (isnan(fm)) return -1;
+        if ((fm < 0.0) == (flo < 0.0))
+            lo = mid;
+        else
+            hi = mid;
+    }
+    g->u[0] = 0.5 * (lo + hi);
+    if (isnan(SKIRT(g->u[0]))) return -1;
+#undef SKIRT
+    int m = n - 1;
+    double FE = g->u[solution_block(m) + 2];
+    for (int round = 0; round < 4; round++) {
+        double a = log(FE) - 10.0, b = log(FE) + 10.0;
+        for (int it = 0; it < 80 && b - a > 1e-12; it++) {
+            const double x = 0.5 * (a + b), yE[NY] = {S->model.geo.rE, 0.0, 0.0, exp(x)};
+            const double d = sweep(S, g, n, m, yE, 0, y);
+            if (isnan(d) || d > 0.0) /* a broken shot: as a rule from too small an F_E */
+                a = x;
+            else
+                b = x;
+        }
+        FE = exp(0.5 * (a + b));
+        int mm = n - 1;
+        while (mm > K + 1 && g->u[solution_block(mm) + 2] < VENT_F * FE)
+            mm--;
+        if (mm == m) break;
+        m = mm;
+    }
+    const double yE[NY] = {S->model.geo.rE, 0.0, 0.0, FE};
+    return isnan(sweep(S, g, n, m, yE, 1, y)) ? -1 : 0;
+}
+
+/* The guess of the small-load limit (see SMALL_LOAD_ITERATIONS) in hp and
+   its lambda_theta0, p and skirt mode. 0, or CANOPY_ENOCONV where it does
+   not apply. */
+static int small_load_guess(canopy_solver *S, double P, canopy_profile *hp, double *phi, double *J,
+                            double u0[2], double *lambda)
+{
+    const geometry *geo = &S->model.geo;
+    const pressure *pr = &S->model.pr;
+    const size_t M = hp->count;
+    for (size_t i = 0; i < M; i++) {
+        double s = geo->S * (double)i / (M - 1), r, zt, rt;
+        geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
+        hp->s[i] = s, hp->r[i] = r, phi[i] = atan2(zt, -rt);
+        if (!(r > 0.0) || !(sin(phi[i]) > 0.0)) return CANOPY_ENOCONV;
+    }
+    J[M - 1] = 0.0;
+    for (size_t i = M - 1; i-- > 0;)
+        J[i] = J[i + 1] + 0.5 *
+                              (pressure_shape(pr, hp->s[i] / geo->S) * hp->r[i] +
+                               pressure_shape(pr, hp->s[i + 1] / geo->S) * hp->r[i + 1]) *
+                              (hp->r[i] - hp->r[i + 1]);
+    /* (at E, where F vanishes, J of a quarter of the last interval: the
+       layout at equal growth needs F > 0; the ring's layer is shot) */
+    J[M - 1] = 0.25 * J[M - 2];
+    const double p = P / (2.0 * M_PI * J[0]);
+    if (!(p > 0.0)) return CANOPY_ENOCONV;
+    for (size_t i = 0; i < M; i++) {
+        const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == M ? i : i + 1;
+        const double r = hp->r[i], f = pressure_shape(pr, hp->s[i] / geo->S), sn = sin(phi[i]);
+        const double F = p * J[i] / sn, dphi = (phi[b] - phi[a]) / (hp->s[b] - hp->s[a]);
+        const double Nt = (F * dphi + p * f * r) / sn, h = 1e-6;
+        /* lambda_theta of that N_theta, to first order from lambda_theta = 1 */
+        point_values pv, pw;
+        double y[NY] = {r, 0.0, phi[i], F};
+        if (meridian_point(S->model.mer, hp->s[i], y, ZONE_TAUT, &pv) != 0) return CANOPY_ENOCONV;
+        y[Y_RB] = r * (1.0 + h);
+        if (meridian_point(S->model.mer, hp->s[i], y, ZONE_TAUT, &pw) != 0) return CANOPY_ENOCONV;
+        const double eps = (Nt - pv.Nt) * h / (pw.Nt - pv.Nt);
+        if (!(fabs(eps) <= SMALL_STRAIN) || !(fabs(pv.ls - 1.0) <= SMALL_STRAIN))
+            return CANOPY_ENOCONV;
+        hp->rbar[i] = r * (1.0 + eps), hp->phibar[i] = phi[i], hp->Ns[i] = F / r;
+        J[i] = Nt; /* (J has served: the hoop stress, for the check below) */
+    }
+    /* the skirt's layer, to first order: its mode in phibar and rbar, its
+       amplitude from the skirt state of lambda_theta0 (a fixed point: the
+       cords' angle depends on it), F by the axial balance through it */
+    double y0[NY], yo[NY] = {hp->rbar[0], 0.0, phi[0], hp->r[0] * hp->Ns[0]}, v[3] = {0}, c = 0.0;
+    double lt0 = yo[Y_RB] / hp->r[0];
+    if (skirt_mode(S, p, yo, lambda, v) != 0) return CANOPY_ENOCONV;
+    for (int k = 0; k < 4; k++) {
+        if (skirt_state(S, P, lt0, y0, NULL) != 0) return CANOPY_ENOCONV;
+        c = (y0[Y_PHB] - yo[Y_PHB]) / v[1];
+        lt0 = (yo[Y_RB] + c * v[0]) / hp->r[0];
+    }
+    for (size_t i = 0; i < M; i++) {
+        const double e = exp(*lambda * hp->s[i]);
+        if (e < LAYER_END && !(J[i] > S->model.mat.Ncr)) return CANOPY_ENOCONV; /* wrinkles */
+        hp->rbar[i] += c * v[0] * e;
+        hp->phibar[i] += c * v[1] * e;
+        hp->Ns[i] *= sin(phi[i]) / sin(hp->phibar[i]);
+        if (!(hp->Ns[i] > 0.0)) return CANOPY_ENOCONV;
+    }
+    u0[0] = lt0, u0[1] = p;
+    return CANOPY_SUCCESS;
+}
+
+static int hole_small_load_start(canopy_solver *S, double P)
+{
+    enum { M = 2001 };
+    if (S->model.set.method == METHOD_SINGLE || S->model.fmean < shoot_mean_shape(S))
+        return CANOPY_ENOCONV;
+    canopy_profile *hp = calloc(1, sizeof *hp);
+    double *phi = malloc(M * sizeof *phi), *J = malloc(M * sizeof *J), u0[2], lambda = 0.0;
+    if (hp) {
+        hp->count = M;
+        hp->s = malloc(M * sizeof(double)), hp->r = malloc(M * sizeof(double));
+        hp->rbar = malloc(M * sizeof(double)), hp->phibar = malloc(M * sizeof(double));
+        hp->Ns = malloc(M * sizeof(double));
+    }
+    int st = !hp || !hp->s || !hp->r || !hp->rbar || !hp->phibar || !hp->Ns || !phi || !J
+                 ? set_error(S->errmsg, CANOPY_ENOMEM, "out of memory")
+                 : small_load_guess(S, P, hp, phi, J, u0, &lambda);
+    solution g = {0};
+    if (st == CANOPY_SUCCESS)
+        st = guess_layout(S, hp, BC_SKIRT, P, 0.0, S->model.geo.S, NAN, u0, &g);
+    if (st == CANOPY_SUCCESS && shoot_layers(S, &g, lambda) != 0) st = CANOPY_ENOCONV;
+    if (st == CANOPY_SUCCESS) {
+        const int iters = S->model.set.max_iterations;
+        if (iters > SMALL_LOAD_ITERATIONS) S->model.set.max_iterations = SMALL_LOAD_ITERATIONS;
+        drop_solution(S);
+        st = continuation_hold(S, &g);
+        S->model.set.max_iterations = iters;
+    }
+    solution_free(&g);
+    canopy_profile_free(hp);
+    free(phi), free(J);
     return st;
 }
 
@@ -578,6 +839,10 @@ static int hold_again(canopy_solver *S)
 static int cold_start(canopy_solver *S, double Ps)
 {
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
+    if (!S->model.apex) {
+        int st = hole_small_load_start(S, Ps);
+        if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) return st;
+    }
     if (!(rtol > COLD_RTOL)) return S->model.apex ? apex_start(S, Ps) : continuation_reach(S, Ps);
     int st = shoot_set_tolerances(S, COLD_RTOL, atol * COLD_RTOL / rtol);
     if (st == CANOPY_SUCCESS && S->model.apex) {

@@ -382,6 +382,32 @@ START_TEST(a_sweep_should_agree_with_cold_solves)
 }
 END_TEST
 
+/* The small-load start of a canopy with a hole (solver.c: the undeformed
+   meridian with both boundary layers shot) against the continuation down
+   from a load whose strains exceed its bound: on parabolic_hole with
+   N_cr = -0.05, taut at small loads, the cold solve at P = 0.001 starts
+   from the small-load limit (32 819 ODE steps; 243 085 by way of an anchor
+   before), the sweep 0.004, 0.002, 0.001 reaches it by continuation. Two
+   routes, the same root to the tolerance. */
+START_TEST(small_load_start_should_agree_with_the_continuation_from_above)
+{
+    const double loads[] = {0.004, 0.002, 0.001};
+    canopy_result res[3];
+    int status[3];
+    canopy_scene *sc = scene_of(PARABOLIC);
+    set(sc, "material.N_cr", "-0.05");
+    canopy_solver *s = solver_of(sc);
+    ck_assert_int_eq(canopy_sweep(s, loads, 3, res, status, NULL, NULL), CANOPY_SUCCESS);
+    canopy_result c = solve_scene(PARABOLIC, 0.001, "material.N_cr", "-0.05");
+    ck_assert_close(res[2].pressure, c.pressure, 1e-7, 0);
+    ck_assert_close(res[2].lambda_theta0, c.lambda_theta0, 1e-7, 0);
+    ck_assert_close(res[2].max_Ns, c.max_Ns, 1e-6, 0);
+    ck_assert_int_eq(c.nzones, 0);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
 /* Relative difference, against the larger magnitude (at least floor). */
 static double rdiff(double a, double b, double floor)
 {
@@ -575,6 +601,7 @@ static Suite *solver_suite(void)
     tcase_add_test(num, skirt_up_and_ring_down_shooting_should_agree);
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
+    tcase_add_test(num, small_load_start_should_agree_with_the_continuation_from_above);
     tcase_add_test(num, a_dense_sweep_should_agree_with_cold_solves_in_every_result);
     suite_add_tcase(s, num);
     TCase *ph = tcase_create("wrinkling");
