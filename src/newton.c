@@ -252,6 +252,14 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
         double at_u = residual_norm_at(nw);
         if (at_u >= 0.0) *fnorm = at_u;
     }
+    /* so may a line search whose trial shot failed, from an iterate already
+       that small (random seed 45: 8.6e-8 near the ring, above ftol, after 5
+       iterations from the small-load guess): the iterate evaluated again */
+    int at_root = 0;
+    if ((flag == KIN_SYSFUNC_FAIL || flag == KIN_REPTD_SYSFUNC_ERR) && *fnorm <= stall_ftol) {
+        double at_u = residual_norm_at(nw);
+        if (at_u >= 0.0) *fnorm = at_u, at_root = 1;
+    }
     /* The residuals cannot fall below round-off amplified by the conditioning
        of shooting, which grows like 1e7 at small loads (formulation.md
        section 3): a step below steptol, or a line search that finds no
@@ -259,7 +267,8 @@ int newton_solve(newton *nw, system_fn fn, void *user, double *u, const double *
        (solver.stall_ftol) is a converged solve. (A huge Jacobian also makes
        tiny steps far from the root, hence the bound; the result is checked
        once more against its end conditions, see settle in solver.c.) */
-    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV) && *fnorm <= stall_ftol)
+    if ((flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV || at_root) &&
+        *fnorm <= stall_ftol)
         flag = KIN_SUCCESS;
     if (flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK) {
         memcpy(u, uv, (size_t)n * sizeof(double));

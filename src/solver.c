@@ -515,8 +515,8 @@ static int apex_small_load_start(canopy_solver *S, double P)
    there, over decades of load, on hundreds of segments (seed 153: 747 000
    ODE steps, 155 000 now; seeds 1:500, 5001:5150, 501:700, 5151:5300: the
    same outcomes, 39-56 % fewer steps in all, the worst scene 3.5 times
-   dearer, 6600 -> 23 000). Seed 45 still goes the long way: Newton from
-   the guess stalls at a residual of 1e-7 near the ring. The limit is the undeformed meridian, with
+   dearer, 6600 -> 23 000; seed 45 5.7 million -> 653 000 with the
+   acceptance of newton.c below stall_ftol). The limit is the undeformed meridian, with
    F from the axial balance of the band between each circle and the ring, F sin(phibar) = p J, J =
    int f r |dr| from there to E (identity 1 of formulation.md section 4 on the undeformed meridian,
    J(0) gives p), and lambda_theta from the taut law at the hoop stress that keeps that meridian in
