@@ -437,6 +437,46 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
     return set_error(S->errmsg, CANOPY_ENOCONV, "%s", first);
 }
 
+/* A guess profile of M points: s, r, rbar, phibar and N_s allocated (the
+   columns profile_guess reads), or NULL without memory. */
+static canopy_profile *guess_profile(size_t M)
+{
+    canopy_profile *hp = calloc(1, sizeof *hp);
+    if (!hp) return NULL;
+    hp->count = M;
+    hp->s = malloc(M * sizeof(double)), hp->r = malloc(M * sizeof(double));
+    hp->rbar = malloc(M * sizeof(double)), hp->phibar = malloc(M * sizeof(double));
+    hp->Ns = malloc(M * sizeof(double));
+    if (hp->s && hp->r && hp->rbar && hp->phibar && hp->Ns) return hp;
+    canopy_profile_free(hp);
+    return NULL;
+}
+
+/* The undeformed meridian on hp: s at equal steps from C to the end, r, and
+   in phibar its angle. */
+static void undeformed_meridian(const canopy_solver *S, canopy_profile *hp)
+{
+    const geometry *geo = &S->model.geo;
+    for (size_t i = 0; i < hp->count; i++) {
+        double s = geo->S * (double)i / (hp->count - 1), r, zt, rt;
+        geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
+        hp->s[i] = s, hp->r[i] = r, hp->phibar[i] = atan2(zt, -rt);
+    }
+}
+
+/* J[i] = int f r |dr| from s_i to the end of hp (trapezoids): the axial
+   resultant of the pressure on the band beyond s_i over 2 pi p. */
+static void band_resultant(const canopy_solver *S, const canopy_profile *hp, double *J)
+{
+    const size_t M = hp->count;
+    double gprev = 0.0;
+    for (size_t i = M; i-- > 0;) {
+        double g = pressure_shape(&S->model.pr, hp->s[i] / S->model.geo.S) * hp->r[i];
+        J[i] = i + 1 < M ? J[i + 1] + 0.5 * (g + gprev) * (hp->r[i] - hp->r[i + 1]) : 0.0;
+        gprev = g;
+    }
+}
+
 /* At small strains the canopy without a hole starts from its small-load
    limit instead of the canopy with a small hole: the undeformed meridian
    stretched by lambda_a of the Laplace law on the undeformed apex
@@ -463,47 +503,35 @@ static int apex_start_with(canopy_solver *S, hole_canopy *hc, double P)
 static int apex_small_load_start(canopy_solver *S, double P)
 {
     enum { M = 2001 };
-    const geometry *geo = &S->model.geo;
     const double p = pressure_scale(S, P), la = apex_small_load_stretch(S, p);
     double Na, ka;
     if (!(la - 1.0 <= SMALL_STRAIN) || apex_values(S, la, p, &Na, &ka) != 0) return CANOPY_ENOCONV;
-    canopy_profile *hp = calloc(1, sizeof *hp);
-    if (hp) {
-        hp->s = malloc(M * sizeof(double)), hp->r = malloc(M * sizeof(double));
-        hp->rbar = malloc(M * sizeof(double)), hp->phibar = malloc(M * sizeof(double));
-        hp->Ns = malloc(M * sizeof(double));
-    }
-    if (!hp || !hp->s || !hp->r || !hp->rbar || !hp->phibar || !hp->Ns) {
-        canopy_profile_free(hp);
+    canopy_profile *hp = guess_profile(M);
+    double *I = malloc(M * sizeof *I);
+    if (!hp || !I) {
+        canopy_profile_free(hp), free(I);
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
     }
-    /* the guess as a profile from C up to the apex (profile_guess reads s, r,
-       rbar, phibar and N_s) */
-    hp->count = M;
-    for (size_t i = 0; i < M; i++) {
-        double s = geo->S * (double)i / (M - 1), r, zt, rt;
-        geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
-        hp->s[i] = s, hp->r[i] = r, hp->rbar[i] = la * r, hp->phibar[i] = atan2(zt, -rt);
-    }
+    /* the guess as a profile from C up to the apex */
+    undeformed_meridian(S, hp);
+    for (size_t i = 0; i < M; i++)
+        hp->rbar[i] = la * hp->r[i];
+    band_resultant(S, hp, I);
     /* F sin(phibar) = I / (2 pi): I the axial resultant of the pressure on
        the cap above, first as if the pressure were uniform, pi p rb^2, then
        (a pressure shape) with its shape; at the apex itself (and within
        rounding of it) N_s = N_a */
     int st = CANOPY_ENOCONV;
     for (int shaped = 0; shaped <= (S->model.pr.dist != PRES_UNIFORM); shaped++) {
-        double I = 0.0, gprev = 0.0;
-        for (size_t i = M; i-- > 0;) {
-            double g = pressure_shape(&S->model.pr, hp->s[i] / geo->S) * hp->r[i];
-            if (i + 1 < M) I += 0.5 * (g + gprev) * (hp->r[i] - hp->r[i + 1]);
-            gprev = g;
+        for (size_t i = 0; i < M; i++) {
             double sn = sin(hp->phibar[i]), rb = hp->rbar[i], r = hp->r[i];
-            double F2r = shaped ? 2.0 * p * la * la * I : p * rb * rb;
+            double F2r = shaped ? 2.0 * p * la * la * I[i] : p * rb * rb;
             hp->Ns[i] = sn > 1e-9 && r > 0.0 ? F2r / (2.0 * sn * r) : Na;
         }
         st = apex_hold_guess(S, hp, P, la, p);
         if (st == CANOPY_SUCCESS || st == CANOPY_ENOMEM) break;
     }
-    canopy_profile_free(hp);
+    canopy_profile_free(hp), free(I);
     return st;
 }
 
@@ -516,12 +544,13 @@ static int apex_small_load_start(canopy_solver *S, double P)
    ODE steps, 155 000 now; seeds 1:500, 5001:5150, 501:700, 5151:5300: the
    same outcomes, 39-56 % fewer steps in all, the worst scene 3.5 times
    dearer, 6600 -> 23 000; seed 45 5.7 million -> 653 000 with the
-   acceptance of newton.c below stall_ftol). The limit is the undeformed meridian, with
-   F from the axial balance of the band between each circle and the ring, F sin(phibar) = p J, J =
-   int f r |dr| from there to E (identity 1 of formulation.md section 4 on the undeformed meridian,
-   J(0) gives p), and lambda_theta from the taut law at the hoop stress that keeps that meridian in
-   equilibrium, N_theta = (F phi' + p f r) / sin(phi) (the phibar equation
-   with phibar' = phi'). It misses two boundary layers: at the skirt the
+   acceptance of newton.c below stall_ftol). The limit is the undeformed
+   meridian, with F from the axial balance of the band between each circle
+   and the ring, F sin(phibar) = p J, J = int f r |dr| from there to E
+   (identity 1 of formulation.md section 4 on the undeformed meridian, J(0)
+   gives p), and lambda_theta from the taut law at the hoop stress that
+   keeps that meridian in equilibrium, N_theta = (F phi' + p f r) / sin(phi)
+   (the phibar equation with phibar' = phi'). It misses two boundary layers: at the skirt the
    cords set phibar, at the ring phibar = 0; both are shot (shoot_layers).
    Not where that hoop stress falls to N_cr outside the skirt's layer
    (wrinkles: the small-load limit is then a tension field, not the
@@ -657,36 +686,29 @@ static int shoot_layers(canopy_solver *S, solution *g, double lambda)
     return isnan(sweep(S, g, n, m, yE, 1, y)) ? -1 : 0;
 }
 
-/* The guess of the small-load limit (see SMALL_LOAD_ITERATIONS) in hp and
-   its lambda_theta0, p and skirt mode. 0, or CANOPY_ENOCONV where it does
-   not apply. */
-static int small_load_guess(canopy_solver *S, double P, canopy_profile *hp, double *phi, double *J,
-                            double u0[2], double *lambda)
+/* The guess of the small-load limit (see SMALL_LOAD_ITERATIONS) in hp
+   (J: room for M values) and its lambda_theta0, p and skirt mode. 0, or
+   CANOPY_ENOCONV where it does not apply. */
+static int small_load_guess(canopy_solver *S, double P, canopy_profile *hp, double *J, double u0[2],
+                            double *lambda)
 {
     const geometry *geo = &S->model.geo;
-    const pressure *pr = &S->model.pr;
     const size_t M = hp->count;
-    for (size_t i = 0; i < M; i++) {
-        double s = geo->S * (double)i / (M - 1), r, zt, rt;
-        geometry_eval(geo, geometry_t_at(geo, s), NULL, &r, &zt, &rt, NULL, NULL);
-        hp->s[i] = s, hp->r[i] = r, phi[i] = atan2(zt, -rt);
-        if (!(r > 0.0) || !(sin(phi[i]) > 0.0)) return CANOPY_ENOCONV;
-    }
-    J[M - 1] = 0.0;
-    for (size_t i = M - 1; i-- > 0;)
-        J[i] = J[i + 1] + 0.5 *
-                              (pressure_shape(pr, hp->s[i] / geo->S) * hp->r[i] +
-                               pressure_shape(pr, hp->s[i + 1] / geo->S) * hp->r[i + 1]) *
-                              (hp->r[i] - hp->r[i + 1]);
+    undeformed_meridian(S, hp);
+    for (size_t i = 0; i < M; i++)
+        if (!(hp->r[i] > 0.0) || !(sin(hp->phibar[i]) > 0.0)) return CANOPY_ENOCONV;
+    band_resultant(S, hp, J);
     /* (at E, where F vanishes, J of a quarter of the last interval: the
        layout at equal growth needs F > 0; the ring's layer is shot) */
     J[M - 1] = 0.25 * J[M - 2];
     const double p = P / (2.0 * M_PI * J[0]);
     if (!(p > 0.0)) return CANOPY_ENOCONV;
+    const double *phi = hp->phibar; /* the undeformed angle, until the skirt's layer */
     for (size_t i = 0; i < M; i++) {
         const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == M ? i : i + 1;
-        const double r = hp->r[i], f = pressure_shape(pr, hp->s[i] / geo->S), sn = sin(phi[i]);
-        const double F = p * J[i] / sn, dphi = (phi[b] - phi[a]) / (hp->s[b] - hp->s[a]);
+        const double r = hp->r[i], f = pressure_shape(&S->model.pr, hp->s[i] / geo->S);
+        const double sn = sin(phi[i]), F = p * J[i] / sn;
+        const double dphi = (phi[b] - phi[a]) / (hp->s[b] - hp->s[a]);
         const double Nt = (F * dphi + p * f * r) / sn, h = 1e-6;
         /* lambda_theta of that N_theta, to first order from lambda_theta = 1 */
         point_values pv, pw;
@@ -697,7 +719,7 @@ static int small_load_guess(canopy_solver *S, double P, canopy_profile *hp, doub
         const double eps = (Nt - pv.Nt) * h / (pw.Nt - pv.Nt);
         if (!(fabs(eps) <= SMALL_STRAIN) || !(fabs(pv.ls - 1.0) <= SMALL_STRAIN))
             return CANOPY_ENOCONV;
-        hp->rbar[i] = r * (1.0 + eps), hp->phibar[i] = phi[i], hp->Ns[i] = F / r;
+        hp->rbar[i] = r * (1.0 + eps), hp->Ns[i] = F / r;
         J[i] = Nt; /* (J has served: the hoop stress, for the check below) */
     }
     /* the skirt's layer, to first order: its mode in phibar and rbar, its
@@ -712,33 +734,42 @@ static int small_load_guess(canopy_solver *S, double P, canopy_profile *hp, doub
         lt0 = (yo[Y_RB] + c * v[0]) / hp->r[0];
     }
     for (size_t i = 0; i < M; i++) {
-        const double e = exp(*lambda * hp->s[i]);
+        const double e = exp(*lambda * hp->s[i]), sn = sin(hp->phibar[i]);
         if (e < LAYER_END && !(J[i] > S->model.mat.Ncr)) return CANOPY_ENOCONV; /* wrinkles */
         hp->rbar[i] += c * v[0] * e;
         hp->phibar[i] += c * v[1] * e;
-        hp->Ns[i] *= sin(phi[i]) / sin(hp->phibar[i]);
+        hp->Ns[i] *= sn / sin(hp->phibar[i]);
         if (!(hp->Ns[i] > 0.0)) return CANOPY_ENOCONV;
     }
     u0[0] = lt0, u0[1] = p;
     return CANOPY_SUCCESS;
 }
 
+/* Whether the meridional strain at the skirt, where the axial balance gives
+   F = P / (2 pi sin(phi)) without a guess, already exceeds SMALL_STRAIN: a
+   cold start at larger loads is spared the guess's 2001 samples (4 % of one
+   at P = 1 on parabolic_hole). */
+static int skirt_strained(const canopy_solver *S, double P)
+{
+    const geometry *geo = &S->model.geo;
+    double r, zt, rt;
+    geometry_eval(geo, geometry_t_at(geo, 0.0), NULL, &r, &zt, &rt, NULL, NULL);
+    const double phi = atan2(zt, -rt), y[NY] = {r, 0.0, phi, P / (2.0 * M_PI * sin(phi))};
+    point_values pv;
+    return meridian_point(S->model.mer, 0.0, y, ZONE_TAUT, &pv) != 0 ||
+           !(fabs(pv.ls - 1.0) <= SMALL_STRAIN);
+}
+
 static int hole_small_load_start(canopy_solver *S, double P)
 {
     enum { M = 2001 };
-    if (S->model.set.method == METHOD_SINGLE || S->model.fmean < shoot_mean_shape(S))
+    if (S->model.set.method == METHOD_SINGLE || S->model.fmean < shoot_mean_shape(S) ||
+        skirt_strained(S, P))
         return CANOPY_ENOCONV;
-    canopy_profile *hp = calloc(1, sizeof *hp);
-    double *phi = malloc(M * sizeof *phi), *J = malloc(M * sizeof *J), u0[2], lambda = 0.0;
-    if (hp) {
-        hp->count = M;
-        hp->s = malloc(M * sizeof(double)), hp->r = malloc(M * sizeof(double));
-        hp->rbar = malloc(M * sizeof(double)), hp->phibar = malloc(M * sizeof(double));
-        hp->Ns = malloc(M * sizeof(double));
-    }
-    int st = !hp || !hp->s || !hp->r || !hp->rbar || !hp->phibar || !hp->Ns || !phi || !J
-                 ? set_error(S->errmsg, CANOPY_ENOMEM, "out of memory")
-                 : small_load_guess(S, P, hp, phi, J, u0, &lambda);
+    canopy_profile *hp = guess_profile(M);
+    double *J = malloc(M * sizeof *J), u0[2], lambda = 0.0;
+    int st = !hp || !J ? set_error(S->errmsg, CANOPY_ENOMEM, "out of memory")
+                       : small_load_guess(S, P, hp, J, u0, &lambda);
     solution g = {0};
     if (st == CANOPY_SUCCESS)
         st = guess_layout(S, hp, BC_SKIRT, P, 0.0, S->model.geo.S, NAN, u0, &g);
@@ -751,8 +782,7 @@ static int hole_small_load_start(canopy_solver *S, double P)
         S->model.set.max_iterations = iters;
     }
     solution_free(&g);
-    canopy_profile_free(hp);
-    free(phi), free(J);
+    canopy_profile_free(hp), free(J);
     return st;
 }
 
