@@ -27,13 +27,14 @@
  * broken one is bisected until it is one, or shown to be a jump), refined by
  * Brent's method on log(rbar_E / r_E), then Newton. Where single shooting
  * cannot resolve the ring condition at the target (its sensitivity times the
- * rounding error comes within COLD_MARGIN of the stall tolerance), or its
- * root fails the a-posteriori check (solver.c), an anchor load where it can
- * is sought just above the target (unless the target is far beyond reach,
- * NEAR_REACH), then among loads of the order of the scene's own unit E L,
- * then just below; the continuation goes from there.
- * A pressure table that defeats all of this is reached by a homotopy from
- * uniform pressure, where the curve of zero reaction is exact.
+ * rounding error comes within COLD_MARGIN of the stall tolerance), the
+ * bracket's trajectory and a layer shot down from the ring make a guess for
+ * multiple shooting at the target (cold_two_sided). Where that fails too, or
+ * the root fails the a-posteriori check (solver.c), an anchor load where
+ * single shooting can resolve it is sought just above the target (unless the target is far beyond
+ * reach, NEAR_REACH), then among loads of the order of the scene's own unit E L, then just below;
+ * the continuation goes from there. A pressure table that defeats all of this is reached by a
+ * homotopy from uniform pressure, where the curve of zero reaction is exact.
  */
 #include "continuation.h"
 #include "bc.h"
@@ -124,6 +125,9 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
 /* Margin of a cold start by single shooting on the rounding bound of the
    ring residual (see cold_at). */
 #define COLD_MARGIN 100.0
+/* The two-sided start (see cold_two_sided): the error of the bracket's
+   trajectory, about rtol exp(growth), up to which it makes the guess. */
+#define JUNCTION_ERROR 1e-5
 /* Limit loads: steps in lambda_theta0 (relative) and their count. */
 #define FOLD_STEP 1e-3
 #define FOLD_STEPS 200
@@ -487,7 +491,9 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo 
         sc.direct = 0, sc.rl = BRACKET_RTOL;
     }
     if (st == BRACKET_AGAIN) {
-        sc.most = 0, mem->have_sign = 0;
+        /* (a refinement beyond unresolvable first from the scan's sign
+           change at these tolerances, if it still is one) */
+        sc.most = 0, mem->have_sign = mem->have_sign && !isfinite(depth);
         st = bracket(&sc, 0, lt0, slope);
     }
     *direct = sc.direct && sc.loose;
@@ -512,6 +518,15 @@ int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, dou
 static int unresolvable(const canopy_solver *S, double slope)
 {
     return fabs(slope) * DBL_EPSILON * COLD_MARGIN > S->model.set.stall_ftol;
+}
+
+/* Whether neighbouring doubles of lambda_theta0 change the ring residual
+   by less than BRACKET_RESIDUAL at d residual / d log lambda_theta0 = slope:
+   beyond that no trajectory resolves the ring condition (see
+   cold_two_sided). */
+static int resolved(double slope)
+{
+    return fabs(slope) * DBL_EPSILON <= BRACKET_RESIDUAL;
 }
 
 /* The ring residual at a->x; a sample taken before at the same tolerance
@@ -723,7 +738,10 @@ static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *s
            steeper still (before, such brackets were bisected down to 1e-15,
            200-300 shots, for the same verdict); at a target followed depth
            times further (see NEAR_REACH) */
-        if (sc->p0 == 0.0 && unresolvable(S, blo || bhi ? steep / sc->depth : steep)) break;
+        if (sc->p0 == 0.0 &&
+            (isfinite(sc->depth) ? unresolvable(S, blo || bhi ? steep / sc->depth : steep)
+                                 : !resolved(steep)))
+            break;
         if (fm < 0.0)
             lo = mid, flo = fm, blo = bx;
         else
@@ -773,6 +791,82 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
     return refine(sc, loose, b, lt0, slope);
 }
 
+/* The two-sided start at a target that single shooting cannot resolve
+   (wrinkled canopies at small loads: the upper taut zone grows like
+   exp(30) and more, formulation.md section 3). The bracket is refined on at
+   the solver's tolerances while neighbouring doubles resolve the ring
+   residual (resolved); its trajectory is right up to where its error,
+   about rtol exp(growth), reaches JUNCTION_ERROR (or half the growth the
+   steepest slope of the bracket shows): the junction, found from the
+   growth sin(phibar) (E / (F r))^(1/2) of the taut zones (a wrinkle zone
+   does not grow, shoot_junction). Above it the ring's layer is shot down
+   from E to meet it (shoot_ring_layer). On nodes placed anew for that
+   guess Newton runs from the ring down (BC_RING: the steep layer at E is
+   where each shot starts, and Newton converges from guesses for which it
+   fails from the skirt up, parabolic_hole P <= 0.005), and the root is
+   held from the skirt (one more iteration). parabolic_hole P = 0.01:
+   22 400 ODE steps instead of 43 700 by way of an anchor at 4 P; random
+   seeds 1:500, 5001:5150, 501:700, 5151:5300 and 1:200 at rtol 1e-5: the
+   same outcomes, 5-19 % fewer ODE steps per set, a tenth of the scenes
+   half as many or fewer, the worst 1.7 times as many (a start that fails
+   after Newton's COLD_ITERATIONS). Where it fails, the anchors follow. */
+static int cold_two_sided(canopy_solver *S, double P, memo *mem)
+{
+    const int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
+                                                                    : COLD_ITERATIONS;
+    const double budget = 0.5 * S->model.set.growth_budget;
+    double lt0, knee = NAN, FE = NAN, y[NY];
+    int direct = 0, n = 0, it = 0;
+    int st = bracket_at(S, P, 0.0, INFINITY, mem, &lt0, &knee, &direct);
+    if (st != CANOPY_SUCCESS) return st;
+    if (!resolved(knee))
+        return set_error(S->errmsg, CANOPY_ENOCONV,
+                         "the bracket's trajectory does not resolve the ring condition");
+    solution one = {0}, g = {0}, t = {0}, ring = {0};
+    if (solution_alloc(&one, BC_SKIRT, 1) != 0)
+        return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    one.s[0] = 0.0, one.s[1] = S->model.geo.S;
+    one.P = P, one.u[0] = lt0, one.u[1] = ring_pressure(S, P, lt0);
+    /* the trajectory of the bracket up to the junction, the ring's layer
+       above it, on nodes placed anew for the two */
+    st = shoot_relayout(S, &one, 0, budget, &g, S->errmsg);
+    if (st == CANOPY_SUCCESS && g.nseg < 2)
+        st = set_error(S->errmsg, CANOPY_ENOCONV, "one segment, by its growth");
+    if (st == CANOPY_SUCCESS) {
+        const double G = fmin(log(JUNCTION_ERROR / S->model.set.rtol), 0.5 * log(fabs(knee)));
+        if (shoot_ring_layer(S, &g, 0, shoot_junction(S, &g, G), &FE) != 0)
+            st = set_error(S->errmsg, CANOPY_ENOCONV, "the ring's layer could not be shot");
+    }
+    if (st == CANOPY_SUCCESS) st = shoot_relayout(S, &g, -2, budget, &t, S->errmsg);
+    /* Newton from the ring down, then the root from the skirt */
+    const double u0[2] = {FE, one.u[1]};
+    if (st == CANOPY_SUCCESS && shoot_reverse(&t, BC_RING, u0, &ring) != 0)
+        st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    if (st == CANOPY_SUCCESS) {
+        st = shoot_solve(S, S->held.sh, &ring, -1, iters, NULL, &it, S->errmsg);
+        S->held.newton_iterations += it;
+        shoot_forget(S->held.sh);
+    }
+    if (st == CANOPY_SUCCESS) {
+        n = ring.nseg;
+        const double *b = ring.u + solution_block(n - 1), y0[NY] = {b[0], 0.0, b[1], b[2]};
+        st = meridian_segment(S->model.mer, ring.u[1], ring.s[n - 1], 0.0, y0, y, 0, NULL, 0, NULL,
+                              NULL, S->errmsg);
+        const double u1[2] = {y[Y_RB] / S->model.r0, ring.u[1]};
+        solution_free(&t);
+        if (st == CANOPY_SUCCESS && shoot_reverse(&ring, BC_SKIRT, u1, &t) != 0)
+            st = set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
+    }
+    int r = st;
+    if (st == CANOPY_SUCCESS) {
+        history_clear(S->held.hist);
+        S->held.have_solution = 0;
+        r = solve_and_hold(S, &t, iters);
+    }
+    solution_free(&one), solution_free(&g), solution_free(&t), solution_free(&ring);
+    return r < 0 ? r : CANOPY_SUCCESS;
+}
+
 /* Single shooting from a bracketed lambda_theta0 at load P, the target or
    an anchor; *slope the bracket's (NAN without one), at the target its
    broken ends followed NEAR_REACH times beyond unresolvable.
@@ -799,11 +893,15 @@ static int cold_at(canopy_solver *S, double P, int target, double *slope_out)
         int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &mem, &lt0, &slope, &direct);
         *slope_out = slope;
         if (st != CANOPY_SUCCESS) return st;
-        if (unresolvable(S, slope))
+        if (unresolvable(S, slope)) {
+            if (target && S->model.set.method != METHOD_SINGLE &&
+                ((r = cold_two_sided(S, P, &mem)) == CANOPY_SUCCESS || r == CANOPY_ENOMEM))
+                return r;
             return set_error(S->errmsg, CANOPY_ENOCONV,
                              "single shooting cannot resolve the ring condition (d residual / d "
                              "log lambda_theta0 = %.2g)",
                              slope);
+        }
         /* (a bracket with a broken end may end at the direct tolerance beyond
            its bound: Newton then runs at the solver's, from there) */
         direct = direct && fabs(slope) <= SENS_MULTIPLE;

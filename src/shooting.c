@@ -1002,6 +1002,7 @@ int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double
                                   (a.s[i] - a.s[i - 1]);
     double total = cum[a.n - 1];
     int n = nseg > 0 ? nseg : shoot_segments_for(S, total, budget);
+    if (n < -nseg) n = -nseg;
     if (solution_alloc(&t, src->start, n) != 0) {
         st = set_error(err, CANOPY_ENOMEM, "out of memory");
         goto done;
@@ -1028,4 +1029,124 @@ done:
     solution_free(&t);
     free(pts), free(a.s), free(a.F), free(cum);
     return st;
+}
+
+/* ---- guesses shot piecewise -------------------------------------------------------- */
+
+typedef struct {
+    solution *g;
+    int k, dir, end; /* the next node, +-1, and b */
+} sweep_acc;
+
+static int sweep_node(void *user, double s, const double *y, int zone)
+{
+    (void)zone;
+    sweep_acc *a = user;
+    if (a->k == a->end || s != a->g->s[a->k]) return 0; /* an interface row */
+    double *u = a->g->u + solution_block(a->k);
+    u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
+    a->k += a->dir;
+    return 0;
+}
+
+double shoot_sweep(canopy_solver *S, solution *g, int a, int b, const double *y0, int set,
+                   double *y)
+{
+    const int dir = b > a ? 1 : -1, n = abs(b - a) - 1;
+    double *sout = malloc((size_t)(n > 0 ? n : 1) * sizeof *sout);
+    if (!sout) return NAN;
+    for (int i = 0; i < n; i++)
+        sout[i] = g->s[a + dir * (i + 1)];
+    sweep_acc acc = {g, a + dir, dir, b};
+    int st = meridian_segment(S->model.mer, g->u[1], g->s[a], g->s[b], y0, y, 0, sout, (size_t)n,
+                              sweep_node, &acc, S->shot_err);
+    free(sout);
+    if (st != CANOPY_SUCCESS || acc.k != b) return NAN;
+    double *u = g->u + solution_block(b);
+    const double d = y[Y_PHB] - u[1];
+    if (set) u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
+    return d;
+}
+
+/* The ring's layer ends (m = 0) at the last node whose F is VENT_F times
+   F_E; F_E is found to a mismatch of phibar below LAYER_MATCH at the node
+   (or to a bracket of 1e-12 in log F_E: the mismatch has a floor of
+   integration error amplified by the layer's growth, of the order of 3e-3
+   for a long layer). The match within that bracket of 1e-12 cost random
+   seeds 1:500 6.4 % more ODE steps, for the same outcomes. */
+#define VENT_F 4.0
+#define LAYER_MATCH 1e-3
+
+/* F_E of the shot from E down to node m whose phibar meets g's there: log F_E
+   within 10 of that of FE, by bisection while an end of the bracket is a
+   broken shot, else by the Illinois variant of regula falsi. */
+static double ring_layer_FE(canopy_solver *S, solution *g, int m, double FE)
+{
+    double y[NY], a = log(FE) - 10.0, b = log(FE) + 10.0, fa = NAN, fb = NAN;
+    int side = 0;
+    for (int it = 0; it < 100 && b - a > 1e-12; it++) {
+        const double x = isnan(fa) || isnan(fb) ? 0.5 * (a + b) : (a * fb - b * fa) / (fb - fa);
+        const double yE[NY] = {S->model.geo.rE, 0.0, 0.0, exp(x)};
+        const double d = shoot_sweep(S, g, g->nseg, m, yE, 0, y);
+        if (fabs(d) < LAYER_MATCH) return exp(x);
+        if (isnan(d) || d > 0.0) { /* a broken shot: as a rule from too small an F_E */
+            if (side > 0) fb *= 0.5;
+            a = x, fa = d, side = 1;
+        } else {
+            if (side < 0) fa *= 0.5;
+            b = x, fb = d, side = -1;
+        }
+    }
+    return exp(0.5 * (a + b));
+}
+
+int shoot_ring_layer(canopy_solver *S, solution *g, int K, int m, double *FE_out)
+{
+    const int n = g->nseg, fixed = m > 0;
+    double y[NY], FE = g->u[solution_block(n - 1) + 2];
+    if (!fixed) m = n - 1;
+    for (int round = 0; round < 4; round++) {
+        FE = ring_layer_FE(S, g, m, FE);
+        if (fixed) break;
+        int mm = n - 1;
+        while (mm > K + 1 && g->u[solution_block(mm) + 2] < VENT_F * FE)
+            mm--;
+        if (mm == m) break;
+        m = mm;
+    }
+    const double yE[NY] = {S->model.geo.rE, 0.0, 0.0, FE};
+    if (FE_out) *FE_out = FE;
+    return isnan(shoot_sweep(S, g, n, m, yE, 1, y)) ? -1 : 0;
+}
+
+int shoot_junction(const canopy_solver *S, const solution *g, double G)
+{
+    double total = 0.0, prev = 0.0;
+    for (int k = 1; k < g->nseg; k++) {
+        const double *b = g->u + solution_block(k);
+        const double y[NY] = {b[0], 0.0, b[1], b[2]};
+        double r, mu = 0.0;
+        point_values pv;
+        geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, g->s[k]), NULL, &r, NULL, NULL,
+                      NULL, NULL);
+        if (meridian_zone_of(S->model.mer, g->s[k], y) == ZONE_TAUT &&
+            meridian_point(S->model.mer, g->s[k], y, ZONE_TAUT, &pv) == 0 && b[2] > 0.0)
+            mu = fabs(sin(b[1])) * sqrt(pv.ls / (b[2] * r)); /* E = 1 */
+        if (k > 1) total += 0.5 * (mu + prev) * (g->s[k] - g->s[k - 1]);
+        prev = mu;
+        if (total >= G) return k;
+    }
+    return g->nseg - 1;
+}
+
+int shoot_reverse(const solution *src, int start, const double u0[2], solution *dst)
+{
+    const int n = src->nseg;
+    if (solution_alloc(dst, start, n) != 0) return -1;
+    for (int k = 0; k <= n; k++)
+        dst->s[k] = src->s[n - k];
+    for (int k = 1; k < n; k++)
+        memcpy(dst->u + solution_block(k), src->u + solution_block(n - k), 4 * sizeof(double));
+    dst->P = src->P, dst->u[0] = u0[0], dst->u[1] = u0[1];
+    return 0;
 }

@@ -71,11 +71,34 @@ double shoot_kappa(const canopy_solver *S, double F);
    MAX_SEGMENTS). */
 int shoot_segments_for(const canopy_solver *S, double g, double budget);
 /* A new layout of nseg segments (nseg <= 0: automatic from the growth, with
-   the given budget per segment) for the solution src, sampled at its nodes;
+   the given budget per segment, at least -nseg) for the solution src,
+   sampled at its nodes;
    nodes also at corners of the undeformed meridian. */
 int shoot_relayout(const canopy_solver *S, const solution *src, int nseg, double budget,
                    solution *dst, char *err);
 /* Samples src at the nodes of the layout dst (keeps dst's layout). */
 int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, char *err);
+
+/* Guesses shot piecewise (the small-load start of solver.c, the two-sided
+   start of continuation.c). shoot_sweep: the nodes of g from node a to node
+   b (either way) shot in one integration from the state y0 at a, each node
+   strictly between taking the shot's state there, the state at b in y (b's
+   own unknowns too with set); returns the mismatch of phibar with g's at b,
+   or NAN where the shot breaks down. */
+double shoot_sweep(canopy_solver *S, solution *g, int a, int b, const double *y0, int set,
+                   double *y);
+/* The ring's layer of g shot: from E (rb = r_E, phibar = 0, F = F_E) down to
+   node m, F_E such that phibar meets g's there, the nodes above m taking the
+   shot; with m = 0 the layer ends at the last node above K whose F is at
+   least VENT_F F_E. F_E in *FE (if not NULL). 0, or -1. */
+int shoot_ring_layer(canopy_solver *S, solution *g, int K, int m, double *FE);
+/* The first node of g (from the skirt) where the growth of the linearised
+   equations, sin(phibar) (lambda_s E / (F r))^(1/2) in a taut zone and none
+   in a wrinkle zone (N_theta = N_cr does not follow lambda_theta), reaches G;
+   the last interior node if none does. */
+int shoot_junction(const canopy_solver *S, const solution *g, double G);
+/* src on the same nodes in the reverse order, started as start with the
+   unknowns u0 (BC_SKIRT and BC_RING into each other). 0, or -1 (memory). */
+int shoot_reverse(const solution *src, int start, const double u0[2], solution *dst);
 
 #endif /* CANOPY_SHOOTING_H */

@@ -559,8 +559,6 @@ static int apex_small_load_start(canopy_solver *S, double P)
 #define SMALL_LOAD_ITERATIONS 15
 /* The factor of the skirt's decaying mode at the end of its layer. */
 #define LAYER_END 1e-2
-/* The ring's layer ends at the last node whose F is VENT_F times F_E. */
-#define VENT_F 4.0
 
 /* The decaying mode at the skirt: the most negative real eigenvalue of
    A = d(rb', phb', F')/d(rb, phb, F) at the state y (by differences of
@@ -612,36 +610,12 @@ static int skirt_mode(const canopy_solver *S, double p, const double *y, double 
     return best > 0.0 && fabs(v[1]) > 0.0 ? 0 : -1;
 }
 
-/* The nodes of g from node a to node b (either way) shot from the state y0
-   at a, each node strictly between taking the shot's end, the state at b
-   in y (b's own unknowns too with set); the mismatch of phibar with g's at
-   b, or NAN where a shot breaks down. */
-static double sweep(canopy_solver *S, solution *g, int a, int b, const double *y0, int set,
-                    double *y)
-{
-    const int dir = b > a ? 1 : -1;
-    double ys[NY];
-    memcpy(ys, y0, sizeof ys);
-    for (int k = a; k != b; k += dir) {
-        if (meridian_segment(S->model.mer, g->u[1], g->s[k], g->s[k + dir], ys, y, 0, NULL, 0, NULL,
-                             NULL, S->shot_err) != CANOPY_SUCCESS)
-            return NAN;
-        double *u = g->u + solution_block(k + dir);
-        const double d = y[Y_PHB] - u[1];
-        if (k + dir != b || set) u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
-        if (k + dir == b) return d;
-        memcpy(ys, y, sizeof ys);
-    }
-    return NAN;
-}
-
 /* The boundary layers of the guess g, shot: from the skirt state of
    lambda_theta0 to node K, where the skirt's mode (lambda) has decayed to
    LAYER_END, with lambda_theta0 by bisection such that phibar meets the
    guess's there (an error of lambda_theta0 excites the growing mode, which
-   shows there); from E (rb = r_E, phibar = 0, F = F_E) down to node m with
-   F_E by bisection in log F_E, phibar met at m, m the last node whose F is
-   at least VENT_F F_E. The nodes in between take the shots. 0, or -1. */
+   shows there); the ring's layer from E (shoot_ring_layer). The nodes in
+   between take the shots. 0, or -1. */
 static int shoot_layers(canopy_solver *S, solution *g, double lambda)
 {
     const int n = g->nseg;
@@ -649,7 +623,8 @@ static int shoot_layers(canopy_solver *S, solution *g, double lambda)
     while (K + 2 < n && exp(lambda * g->s[K]) > LAYER_END)
         K++;
     double y0[NY], y[NY], lo = g->u[0] * (1.0 - SMALL_STRAIN), hi = g->u[0] * (1.0 + SMALL_STRAIN);
-#define SKIRT(lt) (skirt_state(S, g->P, (lt), y0, NULL) == 0 ? sweep(S, g, 0, K, y0, 0, y) : NAN)
+#define SKIRT(lt)                                                                                  \
+    (skirt_state(S, g->P, (lt), y0, NULL) == 0 ? shoot_sweep(S, g, 0, K, y0, 0, y) : NAN)
     const double flo = SKIRT(lo), fhi = SKIRT(hi);
     if (!(flo * fhi < 0.0)) return -1;
     for (int it = 0; it < 60 && hi - lo > 1e-14 * hi; it++) {
@@ -663,27 +638,7 @@ static int shoot_layers(canopy_solver *S, solution *g, double lambda)
     g->u[0] = 0.5 * (lo + hi);
     if (isnan(SKIRT(g->u[0]))) return -1;
 #undef SKIRT
-    int m = n - 1;
-    double FE = g->u[solution_block(m) + 2];
-    for (int round = 0; round < 4; round++) {
-        double a = log(FE) - 10.0, b = log(FE) + 10.0;
-        for (int it = 0; it < 80 && b - a > 1e-12; it++) {
-            const double x = 0.5 * (a + b), yE[NY] = {S->model.geo.rE, 0.0, 0.0, exp(x)};
-            const double d = sweep(S, g, n, m, yE, 0, y);
-            if (isnan(d) || d > 0.0) /* a broken shot: as a rule from too small an F_E */
-                a = x;
-            else
-                b = x;
-        }
-        FE = exp(0.5 * (a + b));
-        int mm = n - 1;
-        while (mm > K + 1 && g->u[solution_block(mm) + 2] < VENT_F * FE)
-            mm--;
-        if (mm == m) break;
-        m = mm;
-    }
-    const double yE[NY] = {S->model.geo.rE, 0.0, 0.0, FE};
-    return isnan(sweep(S, g, n, m, yE, 1, y)) ? -1 : 0;
+    return shoot_ring_layer(S, g, K, 0, NULL);
 }
 
 /* The guess of the small-load limit (see SMALL_LOAD_ITERATIONS) in hp

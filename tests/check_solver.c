@@ -408,6 +408,35 @@ START_TEST(small_load_start_should_agree_with_the_continuation_from_above)
 }
 END_TEST
 
+/* The two-sided start at a target beyond single shooting (continuation.c:
+   the bracket's trajectory, the ring's layer shot down from E, Newton from
+   the ring down) against the continuation down from loads single shooting
+   resolves: the paper's canopy at P = 0.01, wrinkled from the skirt to
+   s = 3.3 of 4.67, whose single shooting has a slope of 9e7 (22 400 ODE
+   steps; 43 700 by way of an anchor at 4 P before). The sweep 0.04, 0.02,
+   0.01 reaches it by continuation on a layout of its own. Two routes, the
+   same root and the same wrinkle zone to the tolerance. */
+START_TEST(two_sided_start_should_agree_with_the_continuation_from_above)
+{
+    const double loads[] = {0.04, 0.02, 0.01};
+    canopy_result res[3];
+    int status[3];
+    canopy_scene *sc = scene_of(PARABOLIC);
+    canopy_solver *s = solver_of(sc);
+    ck_assert_int_eq(canopy_sweep(s, loads, 3, res, status, NULL, NULL), CANOPY_SUCCESS);
+    canopy_result c = solve_scene(PARABOLIC, 0.01, NULL, NULL);
+    ck_assert_close(res[2].pressure, c.pressure, 1e-7, 0);
+    ck_assert_close(res[2].lambda_theta0, c.lambda_theta0, 1e-7, 0);
+    ck_assert_close(res[2].max_Ns, c.max_Ns, 1e-6, 0);
+    ck_assert_int_eq(c.nzones, 1);
+    ck_assert_int_eq(res[2].nzones, 1);
+    for (int j = 0; j < 2; j++)
+        ck_assert_close(res[2].zones[0][j], c.zones[0][j], 1e-6, 1e-9);
+    canopy_solver_free(s);
+    canopy_scene_free(sc);
+}
+END_TEST
+
 /* Relative difference, against the larger magnitude (at least floor). */
 static double rdiff(double a, double b, double floor)
 {
@@ -602,6 +631,7 @@ static Suite *solver_suite(void)
     tcase_add_test(num, result_maxima_should_match_those_of_a_dense_profile);
     tcase_add_test(num, a_sweep_should_agree_with_cold_solves);
     tcase_add_test(num, small_load_start_should_agree_with_the_continuation_from_above);
+    tcase_add_test(num, two_sided_start_should_agree_with_the_continuation_from_above);
     tcase_add_test(num, a_dense_sweep_should_agree_with_cold_solves_in_every_result);
     suite_add_tcase(s, num);
     TCase *ph = tcase_create("wrinkling");
