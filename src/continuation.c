@@ -126,8 +126,12 @@ static const double ANCHOR_UNITS[] = {0.25, 0.5, 1.0, 0.125, 2.0, 4.0, 0.0625, 8
    ring residual (see cold_at). */
 #define COLD_MARGIN 100.0
 /* The two-sided start (see cold_two_sided): the error of the bracket's
-   trajectory, about rtol exp(growth), up to which it makes the guess. */
+   trajectory, about rtol exp(growth), up to which it makes the guess, and
+   Newton's iterations (2-9 where it converged on random seeds 1:500; 15
+   cost those seeds and 5001:5150, 501:700, 5151:5300 and 1:200 at rtol
+   1e-5 0.3 % more ODE steps in a trial, seed 55 17 % more). */
 #define JUNCTION_ERROR 1e-5
+#define TWO_SIDED_ITERATIONS 10
 /* Limit loads: steps in lambda_theta0 (relative) and their count. */
 #define FOLD_STEP 1e-3
 #define FOLD_STEPS 200
@@ -805,15 +809,19 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope)
    where each shot starts, and Newton converges from guesses for which it
    fails from the skirt up, parabolic_hole P <= 0.005), and the root is
    held from the skirt (one more iteration). parabolic_hole P = 0.01:
-   22 400 ODE steps instead of 43 700 by way of an anchor at 4 P; random
-   seeds 1:500, 5001:5150, 501:700, 5151:5300 and 1:200 at rtol 1e-5: the
-   same outcomes, 5-19 % fewer ODE steps per set, a tenth of the scenes
-   half as many or fewer, the worst 1.7 times as many (a start that fails
-   after Newton's COLD_ITERATIONS). Where it fails, the anchors follow. */
+   22 400 ODE steps instead of 43 700 by way of an anchor at 4 P. Where it
+   fails, the anchors follow, and those above the target start the same
+   way where single shooting cannot resolve them (P = 0.002 and 0.003 from
+   an anchor at 4 P: 80 000 steps instead of 121 000 from the scene's
+   unit). Random seeds 1:500, 5001:5150, 501:700, 5151:5300 and 1:200 at
+   rtol 1e-5: the same outcomes, 4-20 % fewer ODE steps per set, a tenth of
+   the scenes half as many or fewer, the worst 1.8 times as many (seed 55:
+   a start at 4 P whose Newton fails). */
 static int cold_two_sided(canopy_solver *S, double P, memo *mem)
 {
-    const int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
-                                                                    : COLD_ITERATIONS;
+    const int iters = S->model.set.max_iterations < TWO_SIDED_ITERATIONS
+                          ? S->model.set.max_iterations
+                          : TWO_SIDED_ITERATIONS;
     const double budget = 0.5 * S->model.set.growth_budget;
     double lt0, knee = NAN, FE = NAN, y[NY];
     int direct = 0, n = 0, it = 0;
@@ -869,7 +877,9 @@ static int cold_two_sided(canopy_solver *S, double P, memo *mem)
 
 /* Single shooting from a bracketed lambda_theta0 at load P, the target or
    an anchor; *slope the bracket's (NAN without one), at the target its
-   broken ends followed NEAR_REACH times beyond unresolvable.
+   broken ends followed NEAR_REACH times beyond unresolvable. With
+   two_sided, where single shooting cannot resolve the ring condition, the
+   two-sided start.
 
    A direct start: the target of a cold start at tolerances looser than the
    solver's (held.direct_rtol, solver.c: cold_start), where no continuation
@@ -883,7 +893,7 @@ static int cold_two_sided(canopy_solver *S, double P, memo *mem)
    iterations): the bracket goes on at the solver's tolerances, as without
    it, and so does Newton; where Newton fails at the direct tolerances, the
    start is made again without them. */
-static int cold_at(canopy_solver *S, double P, int target, double *slope_out)
+static int cold_at(canopy_solver *S, double P, int target, int two_sided, double *slope_out)
 {
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
     int direct = target && S->model.pr.tau == 1.0 && S->held.direct_rtol > rtol, r;
@@ -894,7 +904,7 @@ static int cold_at(canopy_solver *S, double P, int target, double *slope_out)
         *slope_out = slope;
         if (st != CANOPY_SUCCESS) return st;
         if (unresolvable(S, slope)) {
-            if (target && S->model.set.method != METHOD_SINGLE &&
+            if (two_sided && S->model.set.method != METHOD_SINGLE &&
                 ((r = cold_two_sided(S, P, &mem)) == CANOPY_SUCCESS || r == CANOPY_ENOMEM))
                 return r;
             return set_error(S->errmsg, CANOPY_ENOCONV,
@@ -1035,7 +1045,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
     h->budget = S->model.set.growth_budget;
     S->held.have_solution = 0;
     double slope = NAN;
-    int st = at_target ? cold_at(S, P, 1, &slope) : CANOPY_ENOCONV;
+    int st = at_target ? cold_at(S, P, 1, 1, &slope) : CANOPY_ENOCONV;
     if (st == CANOPY_SUCCESS) return settle_layout(S);
     /* the near anchors only where a factor of 4 in the load may bring single
        shooting within reach */
@@ -1069,7 +1079,7 @@ int continuation_cold(canopy_solver *S, double P, int at_target)
            1:500, 5001:5150: the same outcomes, no scene worse, 71 scenes
            1-38 % fewer ODE steps */
         if (above[i] && cand[i] < beyond) continue;
-        if (cold_at(S, cand[i], 0, &slope) != CANOPY_SUCCESS) {
+        if (cold_at(S, cand[i], 0, above[i], &slope) != CANOPY_SUCCESS) {
             if (above[i] && isfinite(slope) && unresolvable(S, slope)) beyond = cand[i];
             continue;
         }
