@@ -30,11 +30,13 @@
  * rounding error comes within COLD_MARGIN of the stall tolerance), the
  * bracket's trajectory and a layer shot down from the ring make a guess for
  * multiple shooting at the target (cold_two_sided). Where that fails too, or
- * the root fails the a-posteriori check (solver.c), an anchor load where
- * single shooting can resolve it is sought just above the target (unless the target is far beyond
- * reach, NEAR_REACH), then among loads of the order of the scene's own unit E L, then just below;
- * the continuation goes from there. A pressure table that defeats all of this is reached by a
- * homotopy from uniform pressure, where the curve of zero reaction is exact.
+ * the root fails the a-posteriori check (solver.c), an anchor load that
+ * single shooting resolves (above the target, or the two-sided start) is
+ * sought just above the target (unless the target is far beyond reach,
+ * NEAR_REACH), then among loads of the order of the scene's own unit E L,
+ * then just below; the continuation goes from there. A pressure table that
+ * defeats all of this is reached by a homotopy from uniform pressure, where
+ * the curve of zero reaction is exact.
  */
 #include "continuation.h"
 #include "bc.h"
