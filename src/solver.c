@@ -759,12 +759,9 @@ static int apex_start(canopy_solver *S, double P)
 static int shoot_ring_down(canopy_solver *S)
 {
     const solution *sol = &S->held.sol;
-    int n = sol->nseg;
     solution_free(&S->held.ring);
-    if (solution_alloc(&S->held.ring, BC_RING, n) != 0)
+    if (shoot_reverse(sol, BC_RING, sol->u, &S->held.ring) != 0)
         return set_error(S->errmsg, CANOPY_ENOMEM, "out of memory");
-    for (int k = 0; k <= n; k++)
-        S->held.ring.s[k] = sol->s[n - k];
     double yE[NY];
     int st = solution_sample(S, sol, NULL, 0, 0, NULL, NULL, yE, S->errmsg);
     if (st == CANOPY_SUCCESS) st = shoot_resample(S, sol, &S->held.ring, S->errmsg);
