@@ -921,15 +921,17 @@ typedef struct {
     double *u;
     const double *nodes;
     int k, step, found; /* the next interior node expected, +-1, how many found */
+    int end;            /* the node past the last interior one expected */
 } node_acc;
 
 /* Keeps the states at the interior nodes, reported in the order in which the
-   source solution is integrated: that of the nodes (step +1) or the reverse
+   solution is integrated: that of the nodes (step +1) or the reverse
    (step -1). Interface rows repeat s and are skipped. */
 static int collect_nodes(void *user, double s, const double *y, int zone)
 {
     (void)zone;
     node_acc *a = user;
+    if (a->k == a->end) return 0;
     if (a->found > 0 && s == a->nodes[a->k - a->step]) return 0;
     if (s != a->nodes[a->k]) return 0;
     double *b = a->u + solution_block(a->k);
@@ -953,7 +955,7 @@ int shoot_resample(const canopy_solver *S, const solution *src, solution *dst, c
     for (int k = 0; k < n - 1; k++)
         asc[k] = down ? dst->s[n - 1 - k] : dst->s[k + 1];
     int same = solution_descending(src) == down;
-    node_acc a = {dst->u, dst->s, same ? 1 : n - 1, same ? 1 : -1, 0};
+    node_acc a = {dst->u, dst->s, same ? 1 : n - 1, same ? 1 : -1, 0, same ? n : 0};
     int st = solution_sample(S, src, asc, (size_t)(n - 1), 0, collect_nodes, &a, NULL, err);
     free(asc);
     if (st == CANOPY_SUCCESS && a.found != n - 1)
@@ -1033,22 +1035,6 @@ done:
 
 /* ---- guesses shot piecewise -------------------------------------------------------- */
 
-typedef struct {
-    solution *g;
-    int k, dir, end; /* the next node, +-1, and b */
-} sweep_acc;
-
-static int sweep_node(void *user, double s, const double *y, int zone)
-{
-    (void)zone;
-    sweep_acc *a = user;
-    if (a->k == a->end || s != a->g->s[a->k]) return 0; /* an interface row */
-    double *u = a->g->u + solution_block(a->k);
-    u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
-    a->k += a->dir;
-    return 0;
-}
-
 double shoot_sweep(canopy_solver *S, solution *g, int a, int b, const double *y0, int set,
                    double *y)
 {
@@ -1057,11 +1043,11 @@ double shoot_sweep(canopy_solver *S, solution *g, int a, int b, const double *y0
     if (!sout) return NAN;
     for (int i = 0; i < n; i++)
         sout[i] = g->s[a + dir * (i + 1)];
-    sweep_acc acc = {g, a + dir, dir, b};
+    node_acc acc = {g->u, g->s, a + dir, dir, 0, b};
     int st = meridian_segment(S->model.mer, g->u[1], g->s[a], g->s[b], y0, y, 0, sout, (size_t)n,
-                              sweep_node, &acc, S->shot_err);
+                              collect_nodes, &acc, S->shot_err);
     free(sout);
-    if (st != CANOPY_SUCCESS || acc.k != b) return NAN;
+    if (st != CANOPY_SUCCESS || acc.found != n) return NAN;
     double *u = g->u + solution_block(b);
     const double d = y[Y_PHB] - u[1];
     if (set) u[0] = y[Y_RB], u[1] = y[Y_PHB], u[2] = y[Y_F];
@@ -1125,13 +1111,11 @@ int shoot_junction(const canopy_solver *S, const solution *g, double G)
     for (int k = 1; k < g->nseg; k++) {
         const double *b = g->u + solution_block(k);
         const double y[NY] = {b[0], 0.0, b[1], b[2]};
-        double r, mu = 0.0;
-        point_values pv;
-        geometry_eval(&S->model.geo, geometry_t_at(&S->model.geo, g->s[k]), NULL, &r, NULL, NULL,
-                      NULL, NULL);
-        if (meridian_zone_of(S->model.mer, g->s[k], y) == ZONE_TAUT &&
-            meridian_point(S->model.mer, g->s[k], y, ZONE_TAUT, &pv) == 0 && b[2] > 0.0)
-            mu = fabs(sin(b[1])) * sqrt(pv.ls / (b[2] * r)); /* E = 1 */
+        double mu = 0.0;
+        point_values pv; /* taut where the margin of the taut law is >= 0 */
+        if (b[2] > 0.0 && meridian_point(S->model.mer, g->s[k], y, ZONE_TAUT, &pv) == 0 &&
+            pv.margin >= 0.0)
+            mu = fabs(sin(b[1])) * sqrt(pv.ls / (b[2] * pv.r)); /* E = 1 */
         if (k > 1) total += 0.5 * (mu + prev) * (g->s[k] - g->s[k - 1]);
         prev = mu;
         if (total >= G) return k;
