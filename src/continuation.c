@@ -1227,6 +1227,20 @@ static double clamp_step(const canopy_solver *S, double h)
     return copysign(fmin(fmax(fabs(h), S->model.set.step_min), S->model.set.step_max), h);
 }
 
+/* WAYPOINTS: the loads a cold start's continuation passes on its way from
+   an anchor to the target only carry the predictor to the next step. Their
+   Newton stops at solver.stall_ftol (the residual that counts as converged
+   where round-off stalls Newton, shooting.c: newton_ftol) rather than at
+   0.1 rtol: about one iteration of quadratic convergence earlier, which the
+   step control adds back (felt), or the steps grow too long and fail. The
+   target itself, and every load of a sweep, is solved in full. Random
+   seeds 1:500, 5001:5150, 501:700, 5151:5300 and 1:200 at rtol 1e-5: the
+   same outcomes, 1.9-14.5 % fewer ODE steps per set, no scene more than
+   1.16 times its steps (without the added iteration seed 227 took 4 %
+   more, its doubled steps failing). In sweeps the same rule made
+   parabolic_hole's 20 loads 0.05 ... 2.5 take 166 shots instead of 157
+   (their steps, one to three iterations, are accepted by quick_newton's
+   estimate already). */
 static int continue_to(canopy_solver *S, double P, int *folded)
 {
     *folded = 0;
@@ -1255,9 +1269,10 @@ static int continue_to(canopy_solver *S, double P, int *folded)
         }
         memcpy(g.s, S->held.sol.s, ((size_t)g.nseg + 1) * sizeof *g.s);
         predict(S, Pn, &g);
-        S->held.step = 1;
+        const int waypoint = xn != xt && !S->held.warm;
+        S->held.step = 1, S->held.waypoint = waypoint;
         int r = solve_and_hold(S, &g, step_iterations(S));
-        S->held.step = 0;
+        S->held.step = S->held.waypoint = 0;
         if (r >= 0) {
             /* downwards a split may be tried again once a step as long as
                the one that failed before it succeeds: near a turning point
@@ -1267,7 +1282,8 @@ static int continue_to(canopy_solver *S, double P, int *folded)
                Upwards the fold search below needs them. */
             if (up || fabs(xn - x) >= split_at) split_tried = 0;
             x = xn;
-            double grow = r <= 2 ? 2.0 : r <= 3 ? 1.5 : r <= 5 ? 1.0 : 0.5;
+            const int felt = r + waypoint; /* (see WAYPOINTS) */
+            double grow = felt <= 2 ? 2.0 : felt <= 3 ? 1.5 : felt <= 5 ? 1.0 : 0.5;
             h = copysign(fmin(fabs(h) * grow, S->model.set.step_max), h);
             st = adapt(S, up, 0);
             if (st != CANOPY_SUCCESS) break;

@@ -39,7 +39,8 @@
    (formulation.md section 3). */
 double newton_ftol(const canopy_solver *S)
 {
-    return fmax(1e-1 * S->model.set.rtol, 1e-11);
+    const double ftol = fmax(1e-1 * S->model.set.rtol, 1e-11);
+    return S->held.waypoint ? fmax(ftol, S->model.set.stall_ftol) : ftol;
 }
 
 double newton_steptol(const canopy_solver *S)

@@ -46,6 +46,9 @@ typedef struct {
                   2: by quick_newton alone (a guess that fails it is dropped) */
     int quick; /* quick_newton in a cold start's last solve (continuation.c: cold_at) */
     int step;  /* a continuation step's solve: one that stagnates gives up (shooting.c) */
+    /* a step of a cold start's continuation short of its target: Newton to
+       solver.stall_ftol (continuation.c: continue_to) */
+    int waypoint;
     /* a cold start at tolerances looser than its own (solver.c: cold_start):
        the scene's, at which single shooting at the target may solve
        directly (continuation.c: cold_at); 0 otherwise */
