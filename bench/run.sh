@@ -14,8 +14,9 @@
 # "canopy against scipy solve_bvp" to docs/performance.md and writes
 # out/data/work_precision_peer.dat (second panel of the figure). With
 # --sundials PREFIX (a SUNDIALS built by .ci/sundials-source.sh PREFIX),
-# canopy is built a second time in build-sundials-opt against it, and a
-# table compares both builds (100-load sweep, cold P = 0.01 and 1).
+# canopy is built a second time in build-sundials-opt against it: the
+# summary against solve_bvp gives that build's ratios too, and a table
+# compares both builds (100-load sweep, cold P = 0.01 and 1).
 #
 # usage: bench/run.sh [BUILD_DIR] [--quick] [--sundials PREFIX]
 set -euo pipefail
@@ -46,9 +47,25 @@ mkdir -p out/data out/figures docs
 "$build/bench/work_precision" --scenes examples/scenes --out docs/performance.md \
     --data out/data/work_precision.dat ${wp_args[@]+"${wp_args[@]}"}
 
-# canopy against scipy's solve_bvp (issue #13 goal 3).
+# With --sundials: canopy built a second time, against that SUNDIALS.
+if [ -n "$sundials" ]; then
+    echo "==  canopy against the SUNDIALS in $sundials (build-sundials-opt)" >&2
+    cmake -S . -B build-sundials-opt -DCMAKE_PREFIX_PATH="$sundials" \
+        -DCMAKE_BUILD_TYPE="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")" \
+        >/dev/null
+    cmake --build build-sundials-opt -j2 --target work_precision >/dev/null
+fi
+
+# canopy against scipy's solve_bvp (issue #13 goal 3), and with --sundials
+# the same peer runs against canopy's second build.
 rm -f out/data/work_precision_peer.dat
 "$build/bench/work_precision" --scenes examples/scenes --cases out/data/cases_canopy.dat
+second=()
+if [ -n "$sundials" ]; then
+    build-sundials-opt/bench/work_precision --scenes examples/scenes \
+        --cases out/data/cases_canopy_opt.dat
+    second=(--second out/data/cases_canopy_opt.dat --second-label "Release SUNDIALS")
+fi
 if /usr/bin/python3 -c 'import scipy.integrate' 2>/dev/null; then
     echo "== canopy against solve_bvp" >&2
     peer_tols=1e-3,1e-4,1e-5,1e-6,1e-7,1e-8
@@ -57,7 +74,7 @@ if /usr/bin/python3 -c 'import scipy.integrate' 2>/dev/null; then
         --tols "$peer_tols" >out/data/cases_solve_bvp.dat 2>out/data/cases_solve_bvp.log
     /usr/bin/python3 bench/peers/compare.py out/data/cases_canopy.dat \
         out/data/cases_solve_bvp.dat --md out/data/solve_bvp.md \
-        --data out/data/work_precision_peer.dat
+        --data out/data/work_precision_peer.dat ${second[@]+"${second[@]}"}
     cat out/data/solve_bvp.md >>docs/performance.md
 else
     echo "solve_bvp peer skipped: /usr/bin/python3 with scipy not found" >&2
@@ -71,11 +88,6 @@ fi
     echo "## Two SUNDIALS builds"
     echo
     if [ -n "$sundials" ]; then
-        echo "==  canopy against the SUNDIALS in $sundials (build-sundials-opt)" >&2
-        cmake -S . -B build-sundials-opt -DCMAKE_PREFIX_PATH="$sundials" \
-            -DCMAKE_BUILD_TYPE="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")" \
-            >/dev/null
-        cmake --build build-sundials-opt -j2 --target work_precision >/dev/null
         "$build/bench/work_precision" --scenes examples/scenes --build-times >out/data/times_debian.txt
         build-sundials-opt/bench/work_precision --scenes examples/scenes --build-times \
             >out/data/times_opt.txt

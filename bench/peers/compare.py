@@ -3,6 +3,11 @@
 tables of `work_precision --cases` (canopy) and `bench/peers/solve_bvp.py`.
 
 usage: compare.py CANOPY_CASES PEER_TABLE --md OUT.md --data OUT.dat
+                  [--second CASES --second-label LABEL]
+
+With --second (canopy's cases from another build, e.g. against an optimised
+SUNDIALS), the summary also gives the ratios of that build, read off its own
+front in the same way (errors against the first table's reference).
 
 Both tables have one row per solve: `case P tol cpu_seconds-or-nodes ...`
 (see the headers). For each case (a cold solve at one P, or the 20-load
@@ -84,14 +89,38 @@ def time_at(fr, e):
     return fr[-1][1]
 
 
+def canopy_runs(rows, ref):
+    """[(rtol, measure or None)] of canopy's runs of one case, loosest first,
+    and their front."""
+    runs = [(tol, measure(rows[tol], ref)) for tol in sorted(rows, reverse=True)
+            if tol != REF_RTOL]
+    return runs, front([(m[0], m[1]) for _, m in runs if m is not None])
+
+
+def peer_runs(peer_rows, ref, fr):
+    """[(tol, measure or None, canopy's time at its error or None)]."""
+    out = []
+    for tol in sorted(peer_rows, reverse=True):
+        m = measure(peer_rows[tol], ref)
+        out.append((tol, m, time_at(fr, m[1]) if m is not None else None))
+    return out
+
+
+def ratios(runs):
+    return [m[0] / tc for _, m, tc in runs if tc]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("canopy")
     ap.add_argument("peer")
     ap.add_argument("--md", required=True)
     ap.add_argument("--data", required=True)
+    ap.add_argument("--second")
+    ap.add_argument("--second-label", default="second build")
     a = ap.parse_args()
     can, peer = read(a.canopy, False), read(a.peer, True)
+    second = read(a.second, False) if a.second else None
     cases = [c for c in can if c in peer]
     cases.sort(key=lambda c: (c.startswith("sweep"), float(c.split("=")[1]) if "=" in c else 0))
     md = open(a.md, "w")
@@ -125,48 +154,50 @@ def main():
         if not ref or not all(r[5] for r in ref):
             w("### %s\n\nThe reference solve failed.\n\n" % case)
             continue
-        cpts = []
         w("### %s\n\n" % case)
         w("| method | setting | CPU s | err | err p | err lambda_theta0 | err max N_s | "
           "%s | canopy CPU s at equal err | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n"
           % ("shots / nodes"))
-        for tol in sorted(can[case], reverse=True):
-            if tol == REF_RTOL:
-                continue
-            m = measure(can[case][tol], ref)
+        runs, fr = canopy_runs(can[case], ref)
+        for tol, m in runs:
             if m is None:
                 w("| canopy | rtol %g | failed |||||||\n" % tol)
                 continue
-            cpts.append((m[0], m[1]))
             w("| canopy | rtol %g | %.3g | %.1e | %.1e | %.1e | %.1e | %d | | |\n"
               % ((tol,) + m))
             dat.write("%d 0 %g %.6e %.6e %.6e %.6e %.6e\n" % ((ci, tol) + m[:5]))
-        fr = front(cpts)
-        ratios = []
-        for tol in sorted(peer[case], reverse=True):
-            m = measure(peer[case][tol], ref)
+        prs = peer_runs(peer[case], ref, fr)
+        for tol, m, tc in prs:
             if m is None:
                 w("| solve_bvp | tol %g | failed |||||||\n" % tol)
                 continue
-            tc = time_at(fr, m[1])
-            if tc:
-                ratios.append(m[0] / tc)
             w("| solve_bvp | tol %g | %.3g | %.1e | %.1e | %.1e | %.1e | %d | %s | %s |\n"
               % ((tol,) + m + ("%.3g" % tc if tc else "—",
                                "%.1f" % (m[0] / tc) if tc else "—")))
             dat.write("%d 1 %g %.6e %.6e %.6e %.6e %.6e\n" % ((ci, tol) + m[:5]))
         dat.write("\n")
         w("\n")
-        summary.append((case, ratios))
+        r2 = (ratios(peer_runs(peer[case], ref, canopy_runs(second[case], ref)[1]))
+              if second and case in second else None)
+        summary.append((case, ratios(prs), r2))
     w("Summary: solve_bvp time / canopy time at equal error, over the peer's tolerances "
-      "(issue #13 goal 3: at least 10 on every case).\n\n")
-    w("| case | min ratio | max ratio | points | goal >= 10 met |\n|---|---|---|---|---|\n")
-    for case, r in summary:
-        if r:
-            w("| %s | %.1f | %.1f | %d | %s |\n"
-              % (case, min(r), max(r), len(r), "yes" if min(r) >= 10 else "no"))
-        else:
-            w("| %s | — | — | 0 | no comparable point |\n" % case)
+      "(issue #13 goal 3: at least 10 on every case)%s.\n\n"
+      % (", and the same for canopy built against %s (its own runs, the same peer runs)"
+         % a.second_label if second else ""))
+    cols = ["min ratio", "max ratio", "points", "goal >= 10 met"]
+    if second:
+        cols += ["%s: %s" % (a.second_label, c) for c in ("min ratio", "max ratio", "met")]
+    w("| case | %s |\n|%s\n" % (" | ".join(cols), "---|" * (len(cols) + 1)))
+
+    def cells(r, points):
+        if not r:
+            return ["—", "—"] + (["0"] if points else []) + ["no comparable point"]
+        return (["%.1f" % min(r), "%.1f" % max(r)] + (["%d" % len(r)] if points else []) +
+                ["yes" if min(r) >= 10 else "no"])
+
+    for case, r, r2 in summary:
+        row = cells(r, True) + (cells(r2, False) if second else [])
+        w("| %s | %s |\n" % (case, " | ".join(row)))
     w("\n")
     md.close()
     dat.close()
