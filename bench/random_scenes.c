@@ -17,10 +17,12 @@
  * steps), to compare two builds seed by seed (the counts are exact, CPU
  * times on a shared machine are not). --rtol R solves every scene at
  * solver.rtol = R, solver.atol = R / 100 instead of the defaults (the cold
- * start at loose tolerances, solver.c: cold_start).
+ * start at loose tolerances, solver.c: cold_start). --flat draws the scenes
+ * of the flat family instead (flat, conical and extended-skirt canopies,
+ * random_scene_of).
  *
  * usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] [--table FILE]
- *                      [--rtol R] [--quiet]
+ *                      [--rtol R] [--flat] [--quiet]
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -39,7 +41,7 @@
 #define MSG_LEN 512
 #define CATEGORY_LEN 240
 #define MAX_CATEGORIES 64
-#define NFAMILIES 3
+#define NFAMILIES 6
 
 /* LIMIT: the load exceeds the canopy's limit load, and a cold solve at
    LIMIT_CHECK times that load converges with a small defect. */
@@ -61,7 +63,8 @@ typedef struct {
     unsigned long long example; /* the first seed */
 } category;
 
-static const char *const family_names[NFAMILIES] = {"parabola", "ellipse", "apex"};
+static const char *const family_names[NFAMILIES] = {"parabola", "ellipse", "apex",
+                                                    "flat",     "cone",    "skirt"};
 
 static double cpu_now(void)
 {
@@ -122,11 +125,12 @@ static int set_rtol(canopy_scene *sc, double R, char *desc, size_t size)
     return CANOPY_SUCCESS;
 }
 
-static void run_one(unsigned long long seed, const char *data_dir, double rtol, scene_run *r)
+static void run_one(unsigned long long seed, int flat, const char *data_dir, double rtol,
+                    scene_run *r)
 {
     memset(r, 0, sizeof *r);
     r->seed = seed;
-    r->family = family_index(random_scene_family(seed));
+    r->family = family_index(random_scene_family_of(seed, flat));
     r->defect = NAN;
     canopy_scene *sc = canopy_scene_alloc();
     if (!sc) {
@@ -134,7 +138,7 @@ static void run_one(unsigned long long seed, const char *data_dir, double rtol, 
         snprintf(r->msg, sizeof r->msg, "out of memory");
         return;
     }
-    int st = random_scene(seed, sc, r->desc, sizeof r->desc, data_dir);
+    int st = random_scene_of(seed, flat, sc, r->desc, sizeof r->desc, data_dir);
     if (st >= 0 && isfinite(rtol)) st = set_rtol(sc, rtol, r->desc, sizeof r->desc);
     canopy_solver *s = st >= 0 ? canopy_solver_alloc(sc) : NULL;
     if (!s) {
@@ -207,8 +211,8 @@ static void tenth_power(double x, char *out, size_t size)
 }
 
 /* The report, in plain text or markdown. */
-static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, const category *cats,
-                   int ncat)
+static void report(FILE *f, int md, int flat, double rtol, const scene_run *runs, int n,
+                   const category *cats, int ncat)
 {
     int count[4] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
     double *t = malloc((size_t)n * sizeof *t), tsum = 0.0, dmax = 0.0;
@@ -235,6 +239,7 @@ static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, c
             snprintf(opt, sizeof opt, " --rtol %s", r[1]);
             snprintf(how, sizeof how, "solver.rtol = %s, solver.atol = %s", r[1], r[2]);
         }
+        if (flat) snprintf(opt + strlen(opt), sizeof opt - strlen(opt), " --flat");
         fprintf(f,
                 "Seeds %llu … %llu (`bench/random_scenes --seeds %llu:%llu%s`), each solved cold "
                 "at its `load.P` with %s and checked with `canopy_verify` "
@@ -250,8 +255,9 @@ static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, c
         fprintf(f, "| failed | %d | %.1f %% |\n\n", count[FAILED], percent(count[FAILED], n));
         fprintf(f, "| family | scenes | converged |\n|---|---|---|\n");
         for (int k = 0; k < NFAMILIES; k++)
-            fprintf(f, "| %s | %d | %d (%.1f %%) |\n", family_names[k], fam_n[k], fam_ok[k],
-                    percent(fam_ok[k], fam_n[k]));
+            if (fam_n[k])
+                fprintf(f, "| %s | %d | %d (%.1f %%) |\n", family_names[k], fam_n[k], fam_ok[k],
+                        percent(fam_ok[k], fam_n[k]));
         fprintf(f,
                 "\nCPU time per scene: median %.3g s, max %.3g s, total %.3g s. Largest "
                 "defect of a converged scene: %.3g.\n\n",
@@ -294,8 +300,9 @@ static void report(FILE *f, int md, double rtol, const scene_run *runs, int n, c
                 runs[w].outcome == OK ? "converged" : canopy_status_word(runs[w].status));
     }
     for (int k = 0; k < NFAMILIES; k++)
-        fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n", family_names[k], fam_n[k],
-                fam_ok[k], percent(fam_ok[k], fam_n[k]));
+        if (fam_n[k])
+            fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n", family_names[k],
+                    fam_n[k], fam_ok[k], percent(fam_ok[k], fam_n[k]));
     fprintf(f, "  cpu time per scene: median %.3g s, max %.3g s, total %.3g s\n", med, tmax, tsum);
     fprintf(f, "  largest defect of a converged scene: %.3g\n", dmax);
     if (ncat) fprintf(f, "failure categories (numbers as #):\n");
@@ -312,7 +319,7 @@ static int cmp_category(const void *a, const void *b)
 static int usage(void)
 {
     fprintf(stderr, "usage: random_scenes [N | --seeds FROM:TO] [--data DIR] [--markdown FILE] "
-                    "[--table FILE] [--rtol R] [--quiet]\n");
+                    "[--table FILE] [--rtol R] [--flat] [--quiet]\n");
     return 1;
 }
 
@@ -320,7 +327,7 @@ int main(int argc, char **argv)
 {
     unsigned long long from = 1, to = 500;
     const char *data_dir = "tests/data", *md_path = NULL, *table_path = NULL;
-    int quiet = 0;
+    int quiet = 0, flat = 0;
     double rtol = NAN;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
@@ -337,6 +344,8 @@ int main(int argc, char **argv)
             if (*end || !(rtol > 0.0 && rtol < 1.0)) return usage();
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
+        } else if (strcmp(argv[i], "--flat") == 0) {
+            flat = 1;
         } else if (isdigit((unsigned char)argv[i][0])) {
             from = 1;
             to = strtoull(argv[i], NULL, 10);
@@ -352,7 +361,7 @@ int main(int argc, char **argv)
     int ncat = 0;
     for (int i = 0; i < n; i++) {
         scene_run *r = &runs[i];
-        run_one(from + (unsigned long long)i, data_dir, rtol, r);
+        run_one(from + (unsigned long long)i, flat, data_dir, rtol, r);
         if (!quiet && isatty(2)) fprintf(stderr, "\rseed %llu (%d/%d)", r->seed, i + 1, n);
         if (r->outcome == OK) continue;
         char c[CATEGORY_LEN];
@@ -372,7 +381,7 @@ int main(int argc, char **argv)
     if (!quiet && isatty(2)) fprintf(stderr, "\r%40s\r", "");
     qsort(cats, (size_t)ncat, sizeof *cats, cmp_category);
 
-    report(stdout, 0, rtol, runs, n, cats, ncat);
+    report(stdout, 0, flat, rtol, runs, n, cats, ncat);
     if (!quiet) {
         printf("not converged (seed family status: message / scene):\n");
         for (int i = 0; i < n; i++) {
@@ -403,7 +412,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "random_scenes: cannot write %s\n", md_path);
             return 4;
         }
-        report(f, 1, rtol, runs, n, cats, ncat);
+        report(f, 1, flat, rtol, runs, n, cats, ncat);
         fclose(f);
     }
     free(runs);

@@ -4,8 +4,9 @@
 # docs/performance.md and out/data/work_precision.dat, and draws
 # out/figures/work_precision.png with gnuplot if it is installed. Last, the
 # random-scene benchmark (bench/random_scenes, 500 seeds, 100 with --quick;
-# at the default tolerances and at rtol 1e-5) rewrites the section "Random
-# scenes" of docs/hard_cases.md.
+# at the default tolerances and at rtol 1e-5; and 300 scenes of the flat
+# family, 100 with --quick) rewrites the section "Random scenes" of
+# docs/hard_cases.md.
 #
 # In between (issue #13): canopy against scipy's solve_bvp
 # (bench/peers/solve_bvp.py, run with /usr/bin/python3 if it has scipy,
@@ -169,3 +170,10 @@ splice random-scenes out/data/random_scenes.md
 "$build/bench/random_scenes" "$nrandom" --rtol 1e-5 --data tests/data --quiet \
     --markdown out/data/random_scenes_loose.md >out/data/random_scenes_loose.txt
 splice random-scenes-loose out/data/random_scenes_loose.md
+# The flat family (flat, conical and extended-skirt canopies): 300 seeds
+# (100 with --quick).
+nflat=300
+if [ "$quick" = 1 ]; then nflat=100; fi
+"$build/bench/random_scenes" "$nflat" --flat --data tests/data --quiet \
+    --markdown out/data/random_scenes_flat.md >out/data/random_scenes_flat.txt
+splice random-scenes-flat out/data/random_scenes_flat.md

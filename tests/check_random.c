@@ -1,7 +1,9 @@
 /*
  * Random scenes (tests/random_scene.c) against the whole solver:
  *
- *   - RANDOM_COUNT scenes of a fixed seed range solved cold at their load.P:
+ *   - RANDOM_COUNT scenes of a fixed seed range solved cold at their load.P,
+ *     and RANDOM_FLAT_COUNT of the flat family (flat, conical and
+ *     extended-skirt canopies):
  *     every converged one with a defect (canopy_verify) of at most 100 rtol,
  *     every failure with a message naming its load, and at most
  *     RANDOM_MAX_FAILED failures that are not documented limitations
@@ -31,9 +33,12 @@
 
 #define DESC_LEN 2048
 
-/* The cold-solve scenes: seeds RANDOM_FIRST .. RANDOM_FIRST + RANDOM_COUNT - 1. */
+/* The cold-solve scenes: seeds RANDOM_FIRST .. RANDOM_FIRST + RANDOM_COUNT - 1,
+   and of the flat family RANDOM_FLAT_FIRST ... */
 #define RANDOM_FIRST 1001
 #define RANDOM_COUNT 40
+#define RANDOM_FLAT_FIRST 1001
+#define RANDOM_FLAT_COUNT 24
 
 /* The invariance scenes and factors. */
 #define INVARIANCE_FIRST 2001
@@ -97,15 +102,17 @@ static canopy_scene *scene_of_desc(const char *desc, key_factor_fn scale, double
    bound keeps it from getting worse. */
 #define RANDOM_MAX_FAILED 1
 
-START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
+/* The cold solves of count scenes from seed first, of the flat family with
+   flat (random_scene_of), under the rules above. */
+static void cold_scenes(int flat, unsigned long long first, int count)
 {
     char failures[8192] = "";
     int failed = 0, nlimit = 0;
-    for (int i = 0; i < RANDOM_COUNT; i++) {
-        unsigned long long seed = RANDOM_FIRST + (unsigned long long)i;
+    for (int i = 0; i < count; i++) {
+        unsigned long long seed = first + (unsigned long long)i;
         canopy_scene *sc = canopy_scene_alloc();
         char desc[DESC_LEN];
-        int st = random_scene(seed, sc, desc, sizeof desc, data_dir());
+        int st = random_scene_of(seed, flat, sc, desc, sizeof desc, data_dir());
         ck_assert_msg(st >= 0, "seed %llu: no valid scene: %s", seed, canopy_scene_errmsg(sc));
         canopy_solver *s = canopy_solver_alloc(sc);
         ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(sc), desc);
@@ -131,8 +138,8 @@ START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
             if (!limit_ok && !documented(msg)) {
                 size_t len = strlen(failures);
                 snprintf(failures + len, sizeof failures - len,
-                         "\n  seed %llu (%s): %s: %s\n    %s", seed, random_scene_family(seed),
-                         canopy_status_word(st), msg, desc);
+                         "\n  seed %llu (%s): %s: %s\n    %s", seed,
+                         random_scene_family_of(seed, flat), canopy_status_word(st), msg, desc);
                 failed++;
             }
         } else {
@@ -142,16 +149,28 @@ START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
             ck_assert_msg(st == CANOPY_SUCCESS && info.defect <= bound,
                           "seed %llu (%s) converged with defect %.3g > %.3g (ode %.3g, ends %.3g; "
                           "%s)\n    %s",
-                          seed, random_scene_family(seed), info.defect, bound, info.ode_defect,
-                          info.end_defect, info.message, desc);
+                          seed, random_scene_family_of(seed, flat), info.defect, bound,
+                          info.ode_defect, info.end_defect, info.message, desc);
         }
         canopy_solver_free(s);
         canopy_scene_free(sc);
     }
-    fprintf(stderr, "random scenes: %d of %d beyond a limit load, %d failed%s\n", nlimit,
-            RANDOM_COUNT, failed, failures);
+    fprintf(stderr, "random scenes%s: %d of %d beyond a limit load, %d failed%s\n",
+            flat ? " (flat family)" : "", nlimit, count, failed, failures);
     ck_assert_msg(failed <= RANDOM_MAX_FAILED, "%d of %d random scenes failed (at most %d):%s",
-                  failed, RANDOM_COUNT, RANDOM_MAX_FAILED, failures);
+                  failed, count, RANDOM_MAX_FAILED, failures);
+}
+
+START_TEST(random_scenes_should_converge_cold_with_a_defect_below_100_rtol)
+{
+    cold_scenes(0, RANDOM_FIRST, RANDOM_COUNT);
+}
+END_TEST
+
+/* Flat, conical and extended-skirt canopies, the same rules. */
+START_TEST(random_flat_family_should_converge_cold_with_a_defect_below_100_rtol)
+{
+    cold_scenes(1, RANDOM_FLAT_FIRST, RANDOM_FLAT_COUNT);
 }
 END_TEST
 
@@ -346,28 +365,41 @@ END_TEST
 
 START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
 {
-    int rejected = 0, apex = 0;
-    for (unsigned long long seed = 1; seed <= 300; seed++) {
-        char d1[DESC_LEN], d2[DESC_LEN];
-        canopy_scene *a = canopy_scene_alloc(), *b = canopy_scene_alloc();
-        int st = random_scene(seed, a, d1, sizeof d1, data_dir());
-        ck_assert_msg(st >= 0, "seed %llu: %d", seed, st);
-        rejected += st;
-        ck_assert_int_ge(random_scene(seed, b, d2, sizeof d2, data_dir()), 0);
-        ck_assert_str_eq(d1, d2);
-        canopy_scene_free(b);
-        /* the description is the scene: the same solver can be built from it */
-        b = scene_of_desc(d1, NULL, 1.0);
-        ck_assert_int_eq(canopy_scene_validate(b), CANOPY_SUCCESS);
-        canopy_solver *s = canopy_solver_alloc(a);
-        ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(a), d1);
-        apex += strcmp(random_scene_family(seed), "apex") == 0;
-        canopy_solver_free(s);
-        canopy_scene_free(a);
-        canopy_scene_free(b);
+    /* the families with their own seeds, and the flat family (flat, cone,
+       skirt) with its own */
+    static const char *const names[2][3] = {{"parabola", "ellipse", "apex"},
+                                            {"flat", "cone", "skirt"}};
+    for (int flat = 0; flat < 2; flat++) {
+        int rejected = 0, fam[3] = {0};
+        for (unsigned long long seed = 1; seed <= 300; seed++) {
+            char d1[DESC_LEN], d2[DESC_LEN];
+            canopy_scene *a = canopy_scene_alloc(), *b = canopy_scene_alloc();
+            int st = random_scene_of(seed, flat, a, d1, sizeof d1, data_dir());
+            ck_assert_msg(st >= 0, "seed %llu: %d", seed, st);
+            rejected += st;
+            ck_assert_int_ge(random_scene_of(seed, flat, b, d2, sizeof d2, data_dir()), 0);
+            ck_assert_str_eq(d1, d2);
+            canopy_scene_free(b);
+            /* the description is the scene: the same solver can be built from it */
+            b = scene_of_desc(d1, NULL, 1.0);
+            ck_assert_int_eq(canopy_scene_validate(b), CANOPY_SUCCESS);
+            canopy_solver *s = canopy_solver_alloc(a);
+            ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(a), d1);
+            for (int k = 0; k < 3; k++)
+                fam[k] += strcmp(random_scene_family_of(seed, flat), names[flat][k]) == 0;
+            canopy_solver_free(s);
+            canopy_scene_free(a);
+            canopy_scene_free(b);
+        }
+        ck_assert_msg(rejected <= 3, "%d of 300 draws were invalid", rejected);
+        ck_assert_int_eq(fam[0] + fam[1] + fam[2], 300);
+        if (flat)
+            for (int k = 0; k < 3; k++)
+                ck_assert_msg(fam[k] > 70 && fam[k] < 130, "%d %s scenes of 300", fam[k],
+                              names[1][k]);
+        else
+            ck_assert_msg(fam[2] > 30 && fam[2] < 90, "%d apex scenes of 300", fam[2]);
     }
-    ck_assert_msg(rejected <= 3, "%d of 300 draws were invalid", rejected);
-    ck_assert_msg(apex > 30 && apex < 90, "%d apex scenes of 300", apex);
 }
 END_TEST
 
@@ -477,8 +509,9 @@ static Suite *random_suite(void)
 
     TCase *cold = tcase_create("cold solves");
     tcase_add_test(cold, random_scenes_should_converge_cold_with_a_defect_below_100_rtol);
+    tcase_add_test(cold, random_flat_family_should_converge_cold_with_a_defect_below_100_rtol);
     tcase_add_test(cold, warm_roots_of_random_sweeps_should_pass_the_a_posteriori_check);
-    tcase_set_timeout(cold, 900); /* 40 cold solves, five times slower under ASan */
+    tcase_set_timeout(cold, 900); /* 64 cold solves, five times slower under ASan */
     suite_add_tcase(s, cold);
 
     TCase *inv = tcase_create("invariances");

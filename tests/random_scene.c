@@ -93,21 +93,43 @@ static void put_text(draw *d, const char *key, const char *text)
     snprintf(d->value[d->n++], sizeof d->value[0], "%s", text);
 }
 
-enum family { FAM_PARABOLA, FAM_ELLIPSE, FAM_APEX };
+enum family { FAM_PARABOLA, FAM_ELLIPSE, FAM_APEX, FAM_FLAT, FAM_CONE, FAM_SKIRT };
 
-static int family_of(rng *g)
+static const char *const family_names[] = {"parabola", "ellipse", "apex", "flat", "cone", "skirt"};
+
+static int family_of(rng *g, int flat)
 {
     double u = unit(g);
+    if (flat) return u < 1.0 / 3.0 ? FAM_FLAT : u < 2.0 / 3.0 ? FAM_CONE : FAM_SKIRT;
     return u < RS_P_PARABOLA                       ? FAM_PARABOLA
            : u < RS_P_PARABOLA + RS_P_ELLIPSE_HOLE ? FAM_ELLIPSE
                                                    : FAM_APEX;
+}
+
+/* A flat, conical or extended-skirt canopy; returns r(0). */
+static double draw_flat_shape(rng *g, int fam, draw *d)
+{
+    put_text(d, "shape.type",
+             fam == FAM_FLAT   ? "flat"
+             : fam == FAM_CONE ? "cone"
+                               : "extended_skirt");
+    double R = put_real(d, "shape.radius", uniform(g, RS_FLAT_RADIUS_MIN, RS_FLAT_RADIUS_MAX));
+    put_real(d, "shape.vent", R * uniform(g, RS_HOLE_MIN, RS_HOLE_MAX));
+    if (fam == FAM_CONE) put_real(d, "shape.angle", uniform(g, 0.0, RS_CONE_ANGLE_MAX));
+    if (fam != FAM_SKIRT) return R;
+    double len =
+        put_real(d, "shape.skirt_length", R * uniform(g, RS_SKIRT_LENGTH_MIN, RS_SKIRT_LENGTH_MAX));
+    double angle = put_real(d, "shape.skirt_angle", uniform(g, 0.0, RS_SKIRT_ANGLE_MAX));
+    return R - len * sin(angle * acos(-1.0) / 180.0);
 }
 
 /* The shape and the cords; returns r(0). */
 static double draw_shape(rng *g, int fam, draw *d)
 {
     double r0;
-    if (fam == FAM_PARABOLA) {
+    if (fam >= FAM_FLAT) {
+        r0 = draw_flat_shape(g, fam, d);
+    } else if (fam == FAM_PARABOLA) {
         put_text(d, "shape.type", "parabola");
         double a = put_real(d, "shape.a", uniform(g, RS_PARABOLA_A_MIN, RS_PARABOLA_A_MAX));
         double b = put_real(d, "shape.b", uniform(g, RS_PARABOLA_B_MIN, RS_PARABOLA_B_MAX));
@@ -189,21 +211,31 @@ static int apply(canopy_scene *sc, const draw *d)
     return CANOPY_SUCCESS;
 }
 
-const char *random_scene_family(unsigned long long seed)
+const char *random_scene_family_of(unsigned long long seed, int flat)
 {
-    static const char *const names[] = {"parabola", "ellipse", "apex"};
     rng g;
     rng_seed(&g, seed);
-    return names[family_of(&g)];
+    return family_names[family_of(&g, flat)];
+}
+
+const char *random_scene_family(unsigned long long seed)
+{
+    return random_scene_family_of(seed, 0);
 }
 
 int random_scene(unsigned long long seed, canopy_scene *sc, char *desc, size_t desc_len,
                  const char *data_dir)
 {
+    return random_scene_of(seed, 0, sc, desc, desc_len, data_dir);
+}
+
+int random_scene_of(unsigned long long seed, int flat, canopy_scene *sc, char *desc,
+                    size_t desc_len, const char *data_dir)
+{
     if (!sc || (desc && desc_len == 0)) return CANOPY_EINVAL;
     rng g;
     rng_seed(&g, seed);
-    int fam = family_of(&g); /* kept across rejected draws */
+    int fam = family_of(&g, flat); /* kept across rejected draws */
     draw d;
     for (int rejected = 0; rejected < RS_MAX_DRAWS; rejected++) {
         d.n = 0;

@@ -22,6 +22,12 @@
  *                    a < 0 < b, so r rises to its vertex and falls; height
  *                    is where r falls to rE = q r_max past the vertex, q in
  *                    U[RS_HOLE_MIN, RS_HOLE_MAX]
+ *   flat family      (random_scene_of with flat = 1) flat, cone or extended
+ *                    skirt, a third each: radius R in U[RS_FLAT_RADIUS_*],
+ *                    vent q R (q as below); cone angle in U[0,
+ *                    RS_CONE_ANGLE_MAX] degrees; skirt band of slant length R
+ *                    U[RS_SKIRT_LENGTH_*] at U[0, RS_SKIRT_ANGLE_MAX] degrees
+ *                    from the axis; the rest as for the families below
  *   ellipse          r = R sqrt(1 - (z - z0)^2 / c^2): R in U[RS_ELLIPSE_R_*],
  *                    c in U[RS_ELLIPSE_C_*], z0 = c U[RS_ELLIPSE_Z0_*] (skirt
  *                    below the equator); with a hole, height = z0 + c
@@ -68,6 +74,13 @@
 #define RS_HOLE_MIN 0.05 /* hole radius / largest radius */
 #define RS_HOLE_MAX 0.5
 
+#define RS_FLAT_RADIUS_MIN 0.5
+#define RS_FLAT_RADIUS_MAX 3.0
+#define RS_CONE_ANGLE_MAX 60.0   /* degrees above the horizontal */
+#define RS_SKIRT_LENGTH_MIN 0.02 /* slant length / radius */
+#define RS_SKIRT_LENGTH_MAX 0.3
+#define RS_SKIRT_ANGLE_MAX 30.0 /* degrees from the axis, leaning inward */
+
 #define RS_L_MIN 1.2 /* L / r(0) */
 #define RS_L_MAX 5.0
 
@@ -109,5 +122,12 @@ int random_scene(unsigned long long seed, canopy_scene *sc, char *desc, size_t d
 /* The shape family of the scene of this seed: "parabola", "ellipse" (with a
    hole) or "apex", for tables and messages. */
 const char *random_scene_family(unsigned long long seed);
+
+/* With flat = 0 the same as random_scene and random_scene_family; with
+   flat = 1 the scene of this seed in the flat family instead (its own
+   seeds: the families above keep theirs), "flat", "cone" or "skirt". */
+int random_scene_of(unsigned long long seed, int flat, canopy_scene *sc, char *desc,
+                    size_t desc_len, const char *data_dir);
+const char *random_scene_family_of(unsigned long long seed, int flat);
 
 #endif
