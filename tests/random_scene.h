@@ -22,16 +22,16 @@
  *                    a < 0 < b, so r rises to its vertex and falls; height
  *                    is where r falls to rE = q r_max past the vertex, q in
  *                    U[RS_HOLE_MIN, RS_HOLE_MAX]
- *   flat family      (random_scene_of with flat = 1) flat, cone or extended
- *                    skirt, a third each: radius R in U[RS_FLAT_RADIUS_*],
- *                    vent q R (q as below); cone angle in U[0,
- *                    RS_CONE_ANGLE_MAX] degrees; skirt band of slant length R
- *                    U[RS_SKIRT_LENGTH_*] at U[0, RS_SKIRT_ANGLE_MAX] degrees
- *                    from the axis; the rest as for the families below
  *   ellipse          r = R sqrt(1 - (z - z0)^2 / c^2): R in U[RS_ELLIPSE_R_*],
  *                    c in U[RS_ELLIPSE_C_*], z0 = c U[RS_ELLIPSE_Z0_*] (skirt
  *                    below the equator); with a hole, height = z0 + c
  *                    sqrt(1 - q^2) (r(height) = q R, q as above)
+ *   flat family      (random_scene_of with flat = 1, seeds of its own)
+ *                    flat, cone or extended skirt, a third each: radius R in
+ *                    U[RS_FLAT_RADIUS_*], vent q R (q as above); cone angle
+ *                    in U[0, RS_CONE_ANGLE_MAX] degrees; skirt band of slant
+ *                    length R U[RS_SKIRT_LENGTH_*] at U[0, RS_SKIRT_ANGLE_MAX]
+ *                    degrees from the axis, leaning inward
  *   cords            L = r(0) U[RS_L_MIN, RS_L_MAX]
  *   material         hooke isotropic, hooke orthotropic (RS_P_ORTHO) or
  *                    neo-hooke (RS_P_NEO); modulus "Eh" in log-U[RS_EH_MIN,
