@@ -144,7 +144,6 @@ struct history {
     int have_tangent, have_prev_tangent;
     double budget; /* growth per segment in force */
     int merge;     /* a merge of the layout is due before the next step (settled) */
-    int split;     /* the layout was split for a failed step: the next merge is skipped */
 };
 
 history *history_alloc(void)
@@ -158,7 +157,7 @@ void history_clear(history *h)
     free(h->tangent), free(h->prev_tangent);
     h->tangent = h->prev_tangent = NULL;
     h->have_tangent = h->have_prev_tangent = 0;
-    h->merge = h->split = 0;
+    h->merge = 0;
 }
 
 void history_free(history *h)
@@ -279,17 +278,7 @@ static void predict(const canopy_solver *S, double P, solution *out)
 
 /* The layout for the held solution: more segments where single shooting is
    ill conditioned or a segment outgrows the budget, fewer (down to one)
-   where the growth allows. After a split for a failed step the next merge is
-   skipped: merging straight back to the layout that failed (the growth
-   allows it) made the cone of examples/ fail once at every load step of an
-   upward sweep, from P = 0.3 to 1 (14 segments fail, 28 succeed, merged to
-   12 after the step). Its 20 loads 0.05 ... 2.5: 719 000 ODE steps, now
-   522 000; elliptic_hole 12 % fewer, parabolic_hole within 1 %; random
-   seeds 1:500, 5001:5150, 501:700, 5151:5300, 1:200 at rtol 1e-5 and the
-   flat family's 1:300: the same outcomes, -1.7 ... +0.1 % per set (one
-   scene 1.11 times). Keeping merges within the growth per segment of the
-   split layout for good instead cost parabolic_hole's log sweep 12 % (a
-   one-off split kept 54 segments for a decade of P). */
+   where the growth allows. */
 static int adapt(canopy_solver *S, int may_merge, int split)
 {
     history *h = S->held.hist;
@@ -303,7 +292,6 @@ static int adapt(canopy_solver *S, int may_merge, int split)
            MAX_SEGMENTS (each failed step doubles them) */
         if (want < 2 * sol->nseg) want = sol->nseg == 1 ? 4 : 2 * sol->nseg;
         if (want > MAX_SEGMENTS) want = MAX_SEGMENTS;
-        h->split = 1;
     } else if (S->model.set.nodes > 0) {
         if (sol->nseg == S->model.set.nodes) return CANOPY_SUCCESS;
     } else if (sol->nseg == 1) {
@@ -312,9 +300,7 @@ static int adapt(canopy_solver *S, int may_merge, int split)
             return CANOPY_SUCCESS;
         if (want < 4) want = 4;
     } else {
-        const int hold = h->split && may_merge;
-        if (may_merge) h->split = 0;
-        int keep = worst <= 1.5 * h->budget && (2 * want >= sol->nseg || !may_merge || hold);
+        int keep = worst <= 1.5 * h->budget && (2 * want >= sol->nseg || !may_merge);
         if (keep) return CANOPY_SUCCESS;
         if (want == 1 && !may_merge) return CANOPY_SUCCESS;
     }
