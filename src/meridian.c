@@ -321,6 +321,12 @@ static int set_roots(struct integrator *it, int extrema)
    all steps on random scenes. */
 #define STALL_STEPS 20
 #define STALL_ULPS 8.0
+/* A stall where F = r N_s has fallen below this fraction of its natural
+   scale p rbar S (the meridional force that pressure over the meridian
+   makes) is named as what it is: the meridian going slack, towards a point
+   where the equations are singular (random cones with much hoop compression
+   reach the ring so, docs/hard_cases.md). Only the message depends on it. */
+#define SLACK_STALL 1e-3
 
 static int by_value(const void *a, const void *b)
 {
@@ -567,10 +573,16 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         stalled = fabs(s - s_last) <= ulps ? stalled + 1 : 0, s_last = s;
         if (stalled == STALL_STEPS) {
             broke(m, FAIL_OTHER, s, y);
+            if (fabs(y[Y_F]) <= SLACK_STALL * fabs(m->p0 * y[Y_RB]) * m->geo->S)
+                return set_error(err, CANOPY_EINTEGRATE,
+                                 "the integration stalls at s = %.6g of S = %.6g, where the "
+                                 "meridian goes slack: F = r N_s = %.3g is %.2g of p rbar S, and "
+                                 "d phibar/ds has F in its denominator",
+                                 s, m->geo->S, y[Y_F], y[Y_F] / (m->p0 * y[Y_RB] * m->geo->S));
             return set_error(err, CANOPY_EINTEGRATE,
-                             "the integration stalls at s = %.6g (%d steps within the rounding "
-                             "of s)",
-                             s, STALL_STEPS);
+                             "the integration stalls at s = %.6g of S = %.6g (%d steps within "
+                             "the rounding of s)",
+                             s, m->geo->S, STALL_STEPS);
         }
         int info[NROOTS] = {0}, interface = 0;
         if (flag == CV_ROOT_RETURN) {
