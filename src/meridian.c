@@ -573,12 +573,13 @@ int meridian_segment(meridian *m, double p0, double sa, double sb, const double 
         stalled = fabs(s - s_last) <= ulps ? stalled + 1 : 0, s_last = s;
         if (stalled == STALL_STEPS) {
             broke(m, FAIL_OTHER, s, y);
-            if (fabs(y[Y_F]) <= SLACK_STALL * fabs(m->p0 * y[Y_RB]) * m->geo->S)
+            const double Fscale = fabs(m->p0 * y[Y_RB]) * m->geo->S; /* p rbar S */
+            if (Fscale > 0.0 && fabs(y[Y_F]) <= SLACK_STALL * Fscale)
                 return set_error(err, CANOPY_EINTEGRATE,
                                  "the integration stalls at s = %.6g of S = %.6g, where the "
                                  "meridian goes slack: F = r N_s = %.3g is %.2g of p rbar S, and "
                                  "d phibar/ds has F in its denominator",
-                                 s, m->geo->S, y[Y_F], y[Y_F] / (m->p0 * y[Y_RB] * m->geo->S));
+                                 s, m->geo->S, y[Y_F], y[Y_F] / Fscale);
             return set_error(err, CANOPY_EINTEGRATE,
                              "the integration stalls at s = %.6g of S = %.6g (%d steps within "
                              "the rounding of s)",
