@@ -84,6 +84,9 @@
 /* Width (relative) below which a sign change next to a broken trajectory
    counts as a jump of the ring residual. */
 #define RESOLVE_WIDTH 1e-4
+/* Samples by which a bracket that the solver's tolerances move off the root
+   is extended (see tighten). */
+#define TIGHTEN_STEPS 4
 /* Anchor search: loads just above the target (whether single shooting
    resolves the ring condition varies from load to load near its limit),
    then loads of the order of the scene's own unit E L (strains of order 0.1
@@ -459,15 +462,14 @@ static double ring_residual(scan *sc, double lt0, int *broken, double *reach)
 /* bracket's request to start again at the solver's tolerances */
 #define BRACKET_AGAIN 1
 
-/* refine's request, in a direct start, to go on without it (see cold_at) */
-#define BRACKET_UNDIRECT 2
-
 static int bracket(scan *sc, int loose, double *lt0, double *slope);
 
 /* The bracket of the ring residual at P, remembering in mem. With *direct,
    the loose tolerance is the direct one (held.direct_rtol, if looser) and
-   is kept while single shooting is well conditioned; beyond that the scan's
-   sign change is refined as without it. On return *direct says whether the
+   is kept while single shooting is well conditioned; beyond that the
+   bracket goes on from where it is, at BRACKET_RTOL as without it (before,
+   the scan's sign change was refined anew there: parabolic_hole P = 0.1 at
+   rtol 1e-4, 4519 ODE steps, now 3177). On return *direct says whether the
    bracket ended at the direct tolerance. */
 static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo *mem, double *lt0,
                       double *slope, int *direct)
@@ -484,23 +486,18 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo 
                .rtol = rtol,
                .mem = mem};
     int st;
-    for (;;) {
-        const int loose = rtol < sc.rl && scan_tolerance(&sc, sc.rl) == 0;
-        if (!loose && sc.rtol != rtol && scan_tolerance(&sc, rtol) != 0) {
-            st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
-            break;
-        }
+    const int loose = rtol < sc.rl && scan_tolerance(&sc, sc.rl) == 0;
+    if (!loose && sc.rtol != rtol && scan_tolerance(&sc, rtol) != 0)
+        st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
+    else
         st = bracket(&sc, loose, lt0, slope);
-        if (st != BRACKET_UNDIRECT) break;
-        /* the steps at another tolerance are learnt anew */
-        if (sc.rl != BRACKET_RTOL) sc.most = 0;
-        sc.direct = 0, sc.rl = BRACKET_RTOL;
-    }
     if (st == BRACKET_AGAIN) {
         /* (a refinement beyond unresolvable first from the scan's sign
            change at these tolerances, if it still is one) */
         sc.most = 0, mem->have_sign = mem->have_sign && !isfinite(depth);
-        st = bracket(&sc, 0, lt0, slope);
+        st = scan_tolerance(&sc, rtol) == 0
+                 ? bracket(&sc, 0, lt0, slope)
+                 : set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     }
     *direct = sc.direct && sc.loose;
     if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
@@ -611,18 +608,39 @@ static double ahead(const sample *a, const sample *b)
 }
 
 /* The bracket [lo, hi] (f(lo) < 0 < f(hi) after flip, slope sl across it)
-   at the solver's tolerances (see BRACKET_RTOL): an end whose residual may
-   be off by its sign is evaluated again. 0 if it still brackets the root. */
-static int tighten(scan *sc, int flip, double sl, sample *lo, sample *hi)
+   at the tighter rtol r (see BRACKET_RTOL): an end whose residual may be
+   off by its sign is evaluated again, and where both ends then lie on one
+   side of the root the bracket is extended beyond the nearer one (the
+   tighter trajectories move the root by up to about sl times the loose
+   tolerance: parabolic_hole P = 0.1 from rtol 1e-3 to 1e-8, by 1.5 times
+   the bracket's width; before, such a bracket was scanned and refined anew
+   at r, 14 shots instead of 2). 0 if it brackets the root. */
+static int tighten(scan *sc, int flip, double sl, double r, sample *lo, sample *hi)
 {
-    const canopy_solver *S = sc->S;
-    if (scan_tolerance(sc, S->model.set.rtol) != 0) return -1;
+    if (scan_tolerance(sc, r) != 0) return -1;
     sc->most = 0; /* the steps at the new tolerances are learnt anew */
     for (int k = 0; k < 2; k++) {
         sample *a = k == 0 ? lo : hi;
         if (fabs(a->f) > 2.0 * fabs(sl) * sc->rl) continue;
         evaluate(sc, a);
         a->f = flip ? -linear(a) : linear(a);
+    }
+    /* both ends on one side of the root now: steps beyond the nearer one,
+       to where the secant through the two puts the root and as far again,
+       doubling while the sign stays */
+    for (int k = 0; k < TIGHTEN_STEPS && !(lo->f < 0.0 && hi->f > 0.0); k++) {
+        const int up = hi->f < 0.0;
+        if (lo->broken || hi->broken || (lo->f > 0.0) != (hi->f > 0.0) || !(hi->f > lo->f))
+            return -1;
+        sample n = {0.0, 0.0, 0, NAN}, *near = up ? hi : lo;
+        n.x = near->x - (double)(2 << k) * near->f * (hi->x - lo->x) / (hi->f - lo->f);
+        if (!(n.x > 0.0)) return -1;
+        evaluate(sc, &n);
+        n.f = flip ? -linear(&n) : linear(&n);
+        if (up)
+            *lo = *hi, *hi = n;
+        else
+            *hi = *lo, *lo = n;
     }
     return lo->f < 0.0 && hi->f > 0.0 ? 0 : -1;
 }
@@ -734,9 +752,9 @@ static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *s
            is below BRACKET_RESIDUAL / BRACKET_RTOL (see there), in a direct
            start while it is below SENS_MULTIPLE (see cold_at) */
         const double steep = (fhi - flo) / (hi - lo) * mid, sl = !blo && !bhi ? steep : INFINITY;
-        if (sc->direct && !blo && !bhi && fabs(steep) > SENS_MULTIPLE) return BRACKET_UNDIRECT;
+        const int undirect = sc->direct && !blo && !bhi && fabs(steep) > SENS_MULTIPLE;
         const int untrusted = loose && !sc->direct && !(fabs(sl) * sc->rl <= BRACKET_RESIDUAL);
-        if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted) break;
+        if (!bx && fabs(fm) < BRACKET_RESIDUAL && !untrusted && !undirect) break;
         /* a cold start that single shooting cannot resolve (cold_at): the
            slope across the bracket is already too steep. With a broken end
            (its residual +-1) it is the slope of a window of trajectories
@@ -744,7 +762,7 @@ static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *s
            steeper still (before, such brackets were bisected down to 1e-15,
            200-300 shots, for the same verdict); at a target followed depth
            times further (see NEAR_REACH) */
-        if (sc->p0 == 0.0 &&
+        if (!undirect && sc->p0 == 0.0 &&
             (isfinite(sc->depth) ? unresolvable(S, blo || bhi ? steep / sc->depth : steep)
                                  : !resolved(steep)))
             break;
@@ -759,12 +777,19 @@ static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *s
         else
             na = m;
         if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
-        if (untrusted && !blo && !bhi) {
-            /* on at the solver's tolerances, from this bracket or anew */
+        if ((untrusted || undirect) && !blo && !bhi) {
+            /* on at the solver's tolerances, from this bracket or anew; a
+               direct start first at BRACKET_RTOL, as without it */
             sample a = {lo, flo, 0, NAN}, e = {hi, fhi, 0, NAN};
-            loose = 0;
-            if (tighten(sc, flip, (fhi - flo) / (hi - lo) * hi, &a, &e) != 0) return BRACKET_AGAIN;
-            flo = a.f, fhi = e.f, blo = a.broken, bhi = e.broken;
+            const double r = undirect ? fmax(BRACKET_RTOL, S->model.set.rtol) : S->model.set.rtol;
+            loose = r != S->model.set.rtol, sc->direct = 0;
+            if (tighten(sc, flip, (fhi - flo) / (hi - lo) * hi, r, &a, &e) != 0)
+                return BRACKET_AGAIN;
+            sc->rl = r;
+            /* (the scan's sign change at BRACKET_RTOL for a later bracket
+               at this load: it retraces this one, from memory) */
+            if (undirect) sc->mem->sign[0] = a, sc->mem->sign[1] = e;
+            lo = a.x, hi = e.x, flo = a.f, fhi = e.f, blo = a.broken, bhi = e.broken;
             na = a, nb = e, nd = (sample){0};
             if (fabs(na.f) < fabs(nb.f)) swap_samples(&nb, &na);
             nc = na;
