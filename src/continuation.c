@@ -410,7 +410,6 @@ typedef struct {
     double depth; /* how far beyond unresolvable a bracket with a broken end is followed */
     double rl;    /* the loose tolerance (see BRACKET_RTOL) */
     int direct;   /* a direct cold start (see cold_at): loose while well conditioned */
-    int loose;    /* the bracket ended at the loose tolerance */
     double rtol;  /* the tolerance of the shots now */
     memo *mem;
 } scan;
@@ -464,15 +463,14 @@ static double ring_residual(scan *sc, double lt0, int *broken, double *reach)
 
 static int bracket(scan *sc, int loose, double *lt0, double *slope);
 
-/* The bracket of the ring residual at P, remembering in mem. With *direct,
+/* The bracket of the ring residual at P, remembering in mem. With direct,
    the loose tolerance is the direct one (held.direct_rtol, if looser) and
    is kept while single shooting is well conditioned; beyond that the
    bracket goes on from where it is, at BRACKET_RTOL as without it (before,
    the scan's sign change was refined anew there: parabolic_hole P = 0.1 at
-   rtol 1e-4, 4519 ODE steps, now 3177). On return *direct says whether the
-   bracket ended at the direct tolerance. */
+   rtol 1e-4, 4519 ODE steps, now 3177). */
 static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo *mem, double *lt0,
-                      double *slope, int *direct)
+                      double *slope, int direct)
 {
     const long steps = S->model.set.max_steps;
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
@@ -481,8 +479,8 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo 
                .p0 = p0,
                .limit = steps < BRACKET_MAX_STEPS ? steps : BRACKET_MAX_STEPS,
                .depth = depth,
-               .rl = *direct ? fmax(BRACKET_RTOL, S->held.direct_rtol) : BRACKET_RTOL,
-               .direct = *direct,
+               .rl = direct ? fmax(BRACKET_RTOL, S->held.direct_rtol) : BRACKET_RTOL,
+               .direct = direct,
                .rtol = rtol,
                .mem = mem};
     int st;
@@ -499,7 +497,6 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo 
                  ? bracket(&sc, 0, lt0, slope)
                  : set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     }
-    *direct = sc.direct && sc.loose;
     if (meridian_set_tolerances(S->model.mer, rtol, atol) != 0)
         st = set_error(S->errmsg, CANOPY_ESUNDIALS, "could not set the CVODE tolerances");
     S->model.set.max_steps = steps;
@@ -509,8 +506,7 @@ static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo 
 int continuation_bracket(canopy_solver *S, double P, double p0, double *lt0, double *slope)
 {
     memo mem = {.n = 0};
-    int direct = 0;
-    return bracket_at(S, P, p0, 1.0, &mem, lt0, slope, &direct);
+    return bracket_at(S, P, p0, 1.0, &mem, lt0, slope, 0);
 }
 
 /* Whether single shooting with d residual / d log lambda_theta0 = slope is
@@ -798,7 +794,6 @@ static int refine(scan *sc, int loose, const sample b[2], double *lt0, double *s
     }
     *lt0 = mid;
     if (slope) *slope = (fhi - flo) / (hi - lo) * mid;
-    sc->loose = loose;
     return CANOPY_SUCCESS;
 }
 
@@ -851,8 +846,8 @@ static int cold_two_sided(canopy_solver *S, double P, memo *mem)
                           : TWO_SIDED_ITERATIONS;
     const double budget = 0.5 * S->model.set.growth_budget;
     double lt0, knee = NAN, FE = NAN, y[NY];
-    int direct = 0, n = 0, it = 0;
-    int st = bracket_at(S, P, 0.0, INFINITY, mem, &lt0, &knee, &direct);
+    int n = 0, it = 0;
+    int st = bracket_at(S, P, 0.0, INFINITY, mem, &lt0, &knee, 0);
     if (st != CANOPY_SUCCESS) return st;
     if (!resolved(knee))
         return set_error(S->errmsg, CANOPY_ENOCONV,
@@ -910,16 +905,21 @@ static int cold_two_sided(canopy_solver *S, double P, memo *mem)
 
    A direct start: the target of a cold start at tolerances looser than the
    solver's (held.direct_rtol, solver.c: cold_start), where no continuation
-   follows. Its bracket runs at those tolerances and, where the slope across
-   it leaves single shooting well conditioned (below SENS_MULTIPLE, the
-   layout's own bound for one segment), so does Newton: the root is that of
-   the scene's tolerances, found with their cheaper shots (parabolic_hole
-   at rtol 1e-4: P = 1 885 ODE steps instead of 1880, P = 0.4 961 instead
-   of 2380). At larger slopes the integration error of the loose shots
-   defeats Newton (P <= 0.07 at rtol 1e-6 ... 1e-4 failed after 15
-   iterations): the bracket goes on at the solver's tolerances, as without
-   it, and so does Newton; where Newton fails at the direct tolerances, the
-   start is made again without them. */
+   follows. Its bracket runs at those tolerances while the slope across it
+   leaves single shooting well conditioned (below SENS_MULTIPLE, the
+   layout's own bound for one segment), and then on at the solver's; Newton
+   runs at the direct tolerances from either: the root is that of the
+   scene's tolerances, found with their cheaper shots (parabolic_hole at
+   rtol 1e-4: P = 1 885 ODE steps instead of 1880, P = 0.4 961 instead of
+   2380). Where the slope is large, the integration error of the loose shots
+   can defeat Newton (on parabolic_hole at P = 0.03 at rtol 1e-6 ... 1e-3,
+   at P <= 0.1 at 1e-3; P = 0.05 ... 0.1 converge at 1e-6 ... 1e-4, with
+   slopes up to 3e6), and a direct Newton that stagnates gives up early
+   (shooting.c): the start is then made again without the direct
+   tolerances, from the same bracket, and its root is only the start of
+   the solve at the direct tolerances that follows (a waypoint, see
+   WAYPOINTS). Before, Newton ran at the direct tolerances only below
+   SENS_MULTIPLE: P = 0.1 at rtol 1e-4, 3177 ODE steps, now 2361. */
 static int cold_at(canopy_solver *S, double P, int target, int two_sided, double *slope_out)
 {
     const double rtol = S->model.set.rtol, atol = S->model.set.atol;
@@ -927,7 +927,7 @@ static int cold_at(canopy_solver *S, double P, int target, int two_sided, double
     memo mem = {.n = 0};
     for (;;) {
         double lt0, slope = NAN;
-        int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &mem, &lt0, &slope, &direct);
+        int st = bracket_at(S, P, 0.0, target ? NEAR_REACH : 1.0, &mem, &lt0, &slope, direct);
         *slope_out = slope;
         if (st != CANOPY_SUCCESS) return st;
         if (unresolvable(S, slope)) {
@@ -939,9 +939,6 @@ static int cold_at(canopy_solver *S, double P, int target, int two_sided, double
                              "log lambda_theta0 = %.2g)",
                              slope);
         }
-        /* (a bracket with a broken end may end at the direct tolerance beyond
-           its bound: Newton then runs at the solver's, from there) */
-        direct = direct && fabs(slope) <= SENS_MULTIPLE;
         if (direct && (st = shoot_set_tolerances(S, S->held.direct_rtol, S->held.direct_atol)) != 0)
             return st;
         solution g = {0};
@@ -954,16 +951,17 @@ static int cold_at(canopy_solver *S, double P, int target, int two_sided, double
         int iters = S->model.set.max_iterations < COLD_ITERATIONS ? S->model.set.max_iterations
                                                                   : COLD_ITERATIONS;
         /* the root itself, unless a continuation follows (from an anchor, or
-           the homotopy from uniform pressure): see quick_newton; a direct
-           Newton that stagnates gives up early (shooting.c) */
+           the homotopy from uniform pressure): see quick_newton */
         S->held.quick = target && S->model.pr.tau == 1.0;
         S->held.step = direct;
+        S->held.waypoint =
+            S->held.quick && !direct && S->held.direct_rtol > rtol ? WAYPOINT_DIRECT : 0;
         r = solve_and_hold(S, &g, iters);
-        S->held.quick = S->held.step = 0;
+        S->held.quick = S->held.step = S->held.waypoint = 0;
         solution_free(&g);
         if (!direct || r >= 0 || r == CANOPY_ENOMEM) break;
-        /* the start again without the direct tolerances, from the same scan
-           (its samples at the solver's remembered) */
+        /* the start again without the direct tolerances, from the same
+           bracket (its samples remembered) */
         direct = 0;
         if ((r = shoot_set_tolerances(S, rtol, atol)) != CANOPY_SUCCESS) return r;
     }

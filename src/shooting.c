@@ -39,8 +39,10 @@
    (formulation.md section 3). */
 double newton_ftol(const canopy_solver *S)
 {
-    const double ftol = fmax(1e-1 * S->model.set.rtol, 1e-11);
-    return S->held.waypoint ? fmax(ftol, S->model.set.stall_ftol) : ftol;
+    const double ftol = fmax(1e-1 * S->model.set.rtol, 1e-11), stall = S->model.set.stall_ftol;
+    if (!S->held.waypoint) return ftol;
+    return fmax(ftol, S->held.waypoint == WAYPOINT_DIRECT ? fmin(stall, 1e-1 * S->held.direct_rtol)
+                                                          : stall);
 }
 
 double newton_steptol(const canopy_solver *S)

@@ -32,6 +32,9 @@ typedef struct {
     int apex;      /* a canopy without a hole */
 } model;
 
+/* held.waypoint of a direct start's root at the solver's tolerances */
+#define WAYPOINT_DIRECT 2
+
 /* What the solver holds between solves (incremental loading). */
 typedef struct {
     int have_solution;
@@ -47,7 +50,9 @@ typedef struct {
     int quick; /* quick_newton in a cold start's last solve (continuation.c: cold_at) */
     int step;  /* a continuation step's solve: one that stagnates gives up (shooting.c) */
     /* a step of a cold start's continuation short of its target: Newton to
-       solver.stall_ftol (continuation.c: continue_to) */
+       solver.stall_ftol (continuation.c: continue_to); WAYPOINT_DIRECT: the
+       root at the solver's tolerances from which a direct start's solve at
+       its own follows (cold_at), to no more than that solve's residual */
     int waypoint;
     /* a cold start at tolerances looser than its own (solver.c: cold_start):
        the scene's, at which single shooting at the target may solve
