@@ -468,7 +468,7 @@ static int bracket(scan *sc, int loose, double *lt0, double *slope);
    is kept while single shooting is well conditioned; beyond that the
    bracket goes on from where it is, at BRACKET_RTOL as without it (before,
    the scan's sign change was refined anew there: parabolic_hole P = 0.1 at
-   rtol 1e-4, 4519 ODE steps, now 3177). */
+   rtol 1e-4, 4519 ODE steps, then 3177; see cold_at for now). */
 static int bracket_at(canopy_solver *S, double P, double p0, double depth, memo *mem, double *lt0,
                       double *slope, int direct)
 {
