@@ -121,7 +121,7 @@ python3 bench/goals.py "$build/canopy" out/data/cases_canopy.dat --report docs/p
     ${peer_md:+--peer "$peer_md"} >out/data/goals.md
 cat out/data/goals.md >>docs/performance.md
 # what would close the goals still missed (hand-written)
-cat bench/goals_notes.md >>docs/performance.md
+{ cat bench/goals_notes.md; echo; } >>docs/performance.md
 
 if command -v gnuplot >/dev/null; then
     gnuplot plots/work_precision.gp
