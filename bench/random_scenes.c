@@ -41,7 +41,6 @@
 #define MSG_LEN 512
 #define CATEGORY_LEN 240
 #define MAX_CATEGORIES 64
-#define NFAMILIES 6
 
 /* LIMIT: the load exceeds the canopy's limit load, and a cold solve at
    LIMIT_CHECK times that load converges with a small defect. */
@@ -63,9 +62,6 @@ typedef struct {
     unsigned long long example; /* the first seed */
 } category;
 
-static const char *const family_names[NFAMILIES] = {"parabola", "ellipse", "apex",
-                                                    "flat",     "cone",    "skirt"};
-
 static double cpu_now(void)
 {
     struct timespec ts;
@@ -75,8 +71,8 @@ static double cpu_now(void)
 
 static int family_index(const char *name)
 {
-    for (int i = 0; i < NFAMILIES; i++)
-        if (strcmp(name, family_names[i]) == 0) return i;
+    for (int i = 0; i < RS_FAMILIES; i++)
+        if (strcmp(name, random_scene_families[i]) == 0) return i;
     return 0;
 }
 
@@ -214,7 +210,7 @@ static void tenth_power(double x, char *out, size_t size)
 static void report(FILE *f, int md, int flat, double rtol, const scene_run *runs, int n,
                    const category *cats, int ncat)
 {
-    int count[4] = {0}, fam_n[NFAMILIES] = {0}, fam_ok[NFAMILIES] = {0};
+    int count[4] = {0}, fam_n[RS_FAMILIES] = {0}, fam_ok[RS_FAMILIES] = {0};
     double *t = malloc((size_t)n * sizeof *t), tsum = 0.0, dmax = 0.0;
     int slow[3] = {-1, -1, -1};
     for (int i = 0; i < n; i++) {
@@ -254,10 +250,10 @@ static void report(FILE *f, int md, int flat, double rtol, const scene_run *runs
                 percent(count[LIMIT], n));
         fprintf(f, "| failed | %d | %.1f %% |\n\n", count[FAILED], percent(count[FAILED], n));
         fprintf(f, "| family | scenes | converged |\n|---|---|---|\n");
-        for (int k = 0; k < NFAMILIES; k++)
+        for (int k = 0; k < RS_FAMILIES; k++)
             if (fam_n[k])
-                fprintf(f, "| %s | %d | %d (%.1f %%) |\n", family_names[k], fam_n[k], fam_ok[k],
-                        percent(fam_ok[k], fam_n[k]));
+                fprintf(f, "| %s | %d | %d (%.1f %%) |\n", random_scene_families[k], fam_n[k],
+                        fam_ok[k], percent(fam_ok[k], fam_n[k]));
         fprintf(f,
                 "\nCPU time per scene: median %.3g s, max %.3g s, total %.3g s. Largest "
                 "defect of a converged scene: %.3g.\n\n",
@@ -299,10 +295,10 @@ static void report(FILE *f, int md, int flat, double rtol, const scene_run *runs
         fprintf(f, "  slowest %d: seed %llu, %.3g s (%s)\n", k + 1, runs[w].seed, runs[w].cpu,
                 runs[w].outcome == OK ? "converged" : canopy_status_word(runs[w].status));
     }
-    for (int k = 0; k < NFAMILIES; k++)
+    for (int k = 0; k < RS_FAMILIES; k++)
         if (fam_n[k])
-            fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n", family_names[k],
-                    fam_n[k], fam_ok[k], percent(fam_ok[k], fam_n[k]));
+            fprintf(f, "  family %-9s %4d scenes, %4d converged (%.1f %%)\n",
+                    random_scene_families[k], fam_n[k], fam_ok[k], percent(fam_ok[k], fam_n[k]));
     fprintf(f, "  cpu time per scene: median %.3g s, max %.3g s, total %.3g s\n", med, tmax, tsum);
     fprintf(f, "  largest defect of a converged scene: %.3g\n", dmax);
     if (ncat) fprintf(f, "failure categories (numbers as #):\n");
@@ -387,7 +383,7 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; i++) {
             const scene_run *r = &runs[i];
             if (r->outcome == OK) continue;
-            printf("  seed %llu %s %s: %s\n      %s\n", r->seed, family_names[r->family],
+            printf("  seed %llu %s %s: %s\n      %s\n", r->seed, random_scene_families[r->family],
                    r->outcome == DEFECT ? "defect" : canopy_status_word(r->status), r->msg,
                    r->desc);
         }
@@ -401,9 +397,9 @@ int main(int argc, char **argv)
         }
         fprintf(f, "# seed family outcome shots cpu_seconds defect steps\n");
         for (int i = 0; i < n; i++)
-            fprintf(f, "%llu %s %s %ld %.6f %.3g %ld\n", runs[i].seed, family_names[runs[i].family],
-                    words[runs[i].outcome], runs[i].shots, runs[i].cpu, runs[i].defect,
-                    runs[i].steps);
+            fprintf(f, "%llu %s %s %ld %.6f %.3g %ld\n", runs[i].seed,
+                    random_scene_families[runs[i].family], words[runs[i].outcome], runs[i].shots,
+                    runs[i].cpu, runs[i].defect, runs[i].steps);
         fclose(f);
     }
     if (md_path) {

@@ -367,9 +367,8 @@ START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
 {
     /* the families with their own seeds, and the flat family (flat, cone,
        skirt) with its own */
-    static const char *const names[2][3] = {{"parabola", "ellipse", "apex"},
-                                            {"flat", "cone", "skirt"}};
     for (int flat = 0; flat < 2; flat++) {
+        const char *const *names = random_scene_families + 3 * flat;
         int rejected = 0, fam[3] = {0};
         for (unsigned long long seed = 1; seed <= 300; seed++) {
             char d1[DESC_LEN], d2[DESC_LEN];
@@ -386,7 +385,7 @@ START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
             canopy_solver *s = canopy_solver_alloc(a);
             ck_assert_msg(s != NULL, "seed %llu: %s\n    %s", seed, canopy_scene_errmsg(a), d1);
             for (int k = 0; k < 3; k++)
-                fam[k] += strcmp(random_scene_family_of(seed, flat), names[flat][k]) == 0;
+                fam[k] += strcmp(random_scene_family_of(seed, flat), names[k]) == 0;
             canopy_solver_free(s);
             canopy_scene_free(a);
             canopy_scene_free(b);
@@ -395,8 +394,7 @@ START_TEST(random_scenes_should_be_valid_reproducible_and_described_exactly)
         ck_assert_int_eq(fam[0] + fam[1] + fam[2], 300);
         if (flat)
             for (int k = 0; k < 3; k++)
-                ck_assert_msg(fam[k] > 70 && fam[k] < 130, "%d %s scenes of 300", fam[k],
-                              names[1][k]);
+                ck_assert_msg(fam[k] > 70 && fam[k] < 130, "%d %s scenes of 300", fam[k], names[k]);
         else
             ck_assert_msg(fam[2] > 30 && fam[2] < 90, "%d apex scenes of 300", fam[2]);
     }

@@ -95,7 +95,8 @@ static void put_text(draw *d, const char *key, const char *text)
 
 enum family { FAM_PARABOLA, FAM_ELLIPSE, FAM_APEX, FAM_FLAT, FAM_CONE, FAM_SKIRT };
 
-static const char *const family_names[] = {"parabola", "ellipse", "apex", "flat", "cone", "skirt"};
+const char *const random_scene_families[RS_FAMILIES] = {"parabola", "ellipse", "apex",
+                                                        "flat",     "cone",    "skirt"};
 
 static int family_of(rng *g, int flat)
 {
@@ -215,7 +216,7 @@ const char *random_scene_family_of(unsigned long long seed, int flat)
 {
     rng g;
     rng_seed(&g, seed);
-    return family_names[family_of(&g, flat)];
+    return random_scene_families[family_of(&g, flat)];
 }
 
 const char *random_scene_family(unsigned long long seed)

@@ -123,6 +123,11 @@ int random_scene(unsigned long long seed, canopy_scene *sc, char *desc, size_t d
    hole) or "apex", for tables and messages. */
 const char *random_scene_family(unsigned long long seed);
 
+/* The names random_scene_family_of gives, the three of flat = 0 first,
+   then the three of flat = 1. */
+#define RS_FAMILIES 6
+extern const char *const random_scene_families[RS_FAMILIES];
+
 /* With flat = 0 the same as random_scene and random_scene_family; with
    flat = 1 the scene of this seed in the flat family instead (its own
    seeds: the families above keep theirs), "flat", "cone" or "skirt". */
